@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(psos VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+set(PSOS_WARNINGS -Wall -Wextra -Wpedantic)
+
+# Simulation core and criteria (src/sim): pure C++, no JSON below the config layer.
+file(GLOB PSOS_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp src/sim/criteria/*.cpp)
+add_library(psos_sim STATIC ${PSOS_SIM_SOURCES})
+target_include_directories(psos_sim PUBLIC src)
+target_compile_options(psos_sim PRIVATE ${PSOS_WARNINGS})
+# Eigen matrices start at zero: fixed-size members of result structs are never garbage.
+target_compile_definitions(psos_sim PUBLIC JSON_DIAGNOSTICS=1 EIGEN_INITIALIZE_MATRICES_BY_ZERO
+  PSOS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(psos_sim PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared)
+
+# Optimization and sweeps (src/opt).
+file(GLOB PSOS_OPT_SOURCES CONFIGURE_DEPENDS src/opt/*.cpp)
+add_library(psos_opt STATIC ${PSOS_OPT_SOURCES})
+target_include_directories(psos_opt PUBLIC src)
+target_compile_options(psos_opt PRIVATE ${PSOS_WARNINGS})
+target_link_libraries(psos_opt PUBLIC psos_sim NLopt::nlopt Threads::Threads)
+
+# The command line.
+file(GLOB PSOS_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(psos ${PSOS_CLI_SOURCES})
+target_compile_options(psos PRIVATE ${PSOS_WARNINGS})
+target_link_libraries(psos PRIVATE psos_opt CLI11::CLI11)
+
+# Tests: one file per source file, all in one GoogleTest binary driven by CTest.
+enable_testing()
+file(GLOB PSOS_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(psos_tests ${PSOS_TEST_SOURCES})
+target_compile_options(psos_tests PRIVATE ${PSOS_WARNINGS})
+target_compile_definitions(psos_tests PRIVATE
+  PSOS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" PSOS_EXE="$<TARGET_FILE:psos>")
+target_link_libraries(psos_tests PRIVATE psos_opt GTest::gtest GTest::gtest_main)
+add_dependencies(psos_tests psos)
+include(GoogleTest)
+gtest_discover_tests(psos_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Benchmarks (never run as tests).
+file(GLOB PSOS_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+if(PSOS_BENCH_SOURCES)
+  add_executable(psos_bench ${PSOS_BENCH_SOURCES})
+  target_compile_options(psos_bench PRIVATE ${PSOS_WARNINGS})
+  target_compile_definitions(psos_bench PRIVATE PSOS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(psos_bench PRIVATE psos_opt benchmark::benchmark)
+endif()

@@ -1,0 +1,190 @@
+// psos: the command line (INTERFACE.md).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+#include "opt/study.hpp"
+#include "sim/config.hpp"
+#include "sim/criteria/criteria_command.hpp"
+#include "sim/error.hpp"
+#include "sim/json_io.hpp"
+#include "sim/output.hpp"
+#include "sim/simulate.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitSimulationFailed = 3;
+
+// A new folder under results/ named after the command, the input and the time.
+fs::path default_output_dir(const std::string& command, const fs::path& input) {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  fs::path base = fs::path("results") / fmt::format("{}-{}-{}", command, input.stem().string(), stamp);
+  fs::path dir = base;
+  for (int k = 2; fs::exists(dir); ++k) dir = base.string() + fmt::format("-{}", k);
+  return dir;
+}
+
+// The simulation as the studies see it: one resolved config document in, metrics out.
+psos::opt::CaseOutcome run_case(const nlohmann::json& config) {
+  psos::opt::CaseOutcome out;
+  const psos::Model model = psos::build_model(config, "case config", fs::current_path());
+  try {
+    const psos::SimulationResult r = psos::simulate(model);
+    out.ok = true;
+    out.metrics = r.metrics;
+    out.metrics["belt_residual_max_N"] = r.diagnostics.belt_residual_max_N;
+  } catch (const psos::SimulationError& e) {
+    out.ok = false;
+    out.error = e.what();
+  }
+  return out;
+}
+
+nlohmann::json load_resolved_config(const fs::path& file) {
+  nlohmann::json resolved;
+  psos::load_model(file, {}, &resolved);
+  return resolved;
+}
+
+int cmd_simulate(const fs::path& config, fs::path out, const std::vector<std::string>& sets) {
+  nlohmann::json resolved;
+  const psos::Model model = psos::load_model(config, sets, &resolved);
+  if (out.empty()) out = default_output_dir("simulate", config);
+  const psos::SimulationResult r = psos::simulate(model);
+  psos::write_simulation_outputs(out, model, r, resolved);
+  const auto& m = r.metrics;
+  auto get = [&](const char* k) { return m.count(k) ? m.at(k) : 0.0; };
+  fmt::print(
+      "{}: F_b1 peak {:.2f} kN at {:.1f} ms, F_b4 peak {:.2f} kN, elongation {:.2f} %, chest "
+      "deflection {:.1f} mm, head {:.1f} g, HIC36 {:.0f}, head excursion {:.3f} m\n"
+      "  {} steps, {} rhs evaluations, belt residual {:.2e} N, {:.3f} s wall; results in {}\n",
+      model.name, get("shoulder_belt_force_peak_kN"), get("shoulder_belt_force_peak_time_ms"),
+      get("lap_belt_force_peak_kN"), get("shoulder_belt_elongation_peak_pct"),
+      get("chest_deflection_peak_mm"), get("head_accel_peak_g"), get("hic36"),
+      get("head_excursion_peak_m"), r.diagnostics.steps, r.diagnostics.rhs_evaluations,
+      r.diagnostics.belt_residual_max_N, r.diagnostics.wall_time_s, out.string());
+  return kExitOk;
+}
+
+// A config or a study spec: specs are recognised by their study keys.
+int cmd_check(const fs::path& file) {
+  const nlohmann::json doc = psos::load_json_file(file);
+  if (doc.is_object() && (doc.contains("design") || doc.contains("variants") ||
+                          doc.contains("load_cases") || doc.contains("objective") ||
+                          doc.contains("base"))) {
+    psos::opt::validate_spec_file(file, load_resolved_config);
+    fmt::print("{}: valid study spec\n", file.string());
+  } else {
+    psos::load_model(file);
+    fmt::print("{}: valid configuration\n", file.string());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"PSOS: Program for the Simulation and Optimization of Safety Belts"};
+  app.set_version_flag("--version", std::string("psos ") + PSOS_VERSION);
+  app.require_subcommand(1);
+
+  fs::path config, out;
+  std::vector<std::string> sets;
+  int jobs = 1;
+  bool resume = false;
+  auto* sim = app.add_subcommand("simulate", "simulate one configuration");
+  sim->add_option("CONFIG", config, "configuration file (JSON)")->required();
+  sim->add_option("-o,--output", out, "output folder (default: a new folder under results/)");
+  sim->add_option("--set", sets, "override /json/pointer=VALUE (repeatable)");
+
+  fs::path spec;
+  auto* sweep = app.add_subcommand("sweep", "run a configuration over a grid of load cases");
+  sweep->add_option("SPEC", spec, "sweep spec (JSON)")->required();
+  sweep->add_option("-o,--output", out, "output folder");
+  sweep->add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
+  sweep->add_option("--set", sets, "override /json/pointer=VALUE in the spec");
+  sweep->add_flag("--resume", resume, "continue the sweep in the output folder");
+
+  auto* optimize = app.add_subcommand("optimize", "optimize belt properties over load cases");
+  optimize->add_option("SPEC", spec, "optimization spec (JSON)")->required();
+  optimize->add_option("-o,--output", out, "output folder");
+  optimize->add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
+  optimize->add_flag("--resume", resume, "continue the study in the output folder");
+  optimize->add_option("--set", sets, "override /json/pointer=VALUE in the spec");
+
+  psos::criteria::CriteriaOptions copt;
+  std::string cfc = "auto", standard = "sae";
+  auto* crit = app.add_subcommand("criteria", "injury criteria of a signal in a CSV file");
+  crit->add_option("SIGNALS", copt.file, "CSV file with a header row")->required();
+  crit->add_option("--time", copt.time_column, "time column (s)")->required();
+  crit->add_option("--signal", copt.signal_column, "signal column")->required();
+  crit->add_option("--unit", copt.unit, "g | m/s2 | m")
+      ->check(CLI::IsMember({"g", "m/s2", "m"}));
+  crit->add_option("--cfc", cfc, "60 | 180 | 600 | 1000 | none | auto")
+      ->check(CLI::IsMember({"60", "180", "600", "1000", "none", "auto"}));
+  crit->add_option("--dummy", copt.dummy, "dummy constants for VC (hybrid3_50m, ...)");
+  crit->add_option("--standard", standard, "CFC filter design: sae (J211-1) | iso (6487)")
+      ->check(CLI::IsMember({"sae", "iso"}));
+
+  fs::path check_file;
+  auto* check = app.add_subcommand("check", "validate a configuration or spec, run nothing");
+  check->add_option("FILE", check_file, "configuration or study spec")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadInput;
+  }
+
+  try {
+    if (*sim) return cmd_simulate(config, out, sets);
+    if (*check) return cmd_check(check_file);
+    if (*crit) {
+      copt.cfc = cfc;
+      copt.standard = standard == "iso" ? psos::criteria::CfcStandard::kIso6487
+                                        : psos::criteria::CfcStandard::kSaeJ211;
+      std::cout << psos::criteria::evaluate_signal_criteria(copt).dump(2) << "\n";
+      return kExitOk;
+    }
+    psos::opt::StudyOptions so;
+    so.spec_file = spec;
+    so.jobs = jobs;
+    so.resume = resume;
+    so.overrides = sets;
+    so.config_loader = load_resolved_config;
+    if (*sweep) {
+      so.out_dir = out.empty() ? default_output_dir("sweep", spec) : out;
+      return psos::opt::run_sweep(so, run_case);
+    }
+    if (*optimize) {
+      so.out_dir = out.empty() ? default_output_dir("optimize", spec) : out;
+      return psos::opt::run_optimize(so, run_case);
+    }
+  } catch (const psos::InputError& e) {
+    fmt::print(stderr, "psos: error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const psos::SimulationError& e) {
+    fmt::print(stderr, "psos: simulation failed: {}\n", e.what());
+    return kExitSimulationFailed;
+  } catch (const psos::CheckError& e) {
+    fmt::print(stderr, "psos: internal error: {}\n", e.what());
+    return kExitSimulationFailed;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "psos: error: {}\n", e.what());
+    return kExitSimulationFailed;
+  }
+  return kExitOk;
+}

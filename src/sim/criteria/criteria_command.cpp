@@ -1,0 +1,184 @@
+#include "sim/criteria/criteria_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sim/criteria/hic.hpp"
+#include "sim/criteria/signal_io.hpp"
+#include "sim/criteria/thorax.hpp"
+#include "sim/error.hpp"
+
+namespace psos::criteria {
+
+namespace {
+
+using nlohmann::json;
+
+// Index of the sample with the largest magnitude (the first one on ties).
+std::size_t peak_index(std::span<const double> x) {
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (std::abs(x[k]) > std::abs(x[best])) best = k;
+  return best;
+}
+
+json peak_json(std::span<const double> x, double dt_s, double t0_s) {
+  const std::size_t k = peak_index(x);
+  json out = json::object();
+  out["value"] = x[k];
+  out["t_s"] = t0_s + static_cast<double>(k) * dt_s;
+  return out;
+}
+
+json hic_json(std::span<const double> a_g, double dt_s, double t0_s, double window_s) {
+  const HicResult r = hic(a_g, dt_s, window_s);
+  json out = json::object();
+  out["value"] = r.hic;
+  out["t1_s"] = t0_s + r.t1_s;
+  out["t2_s"] = t0_s + r.t2_s;
+  out["window_s"] = window_s;
+  out["window_samples"] = hic_window_samples(a_g.size(), dt_s, window_s);
+  return out;
+}
+
+// The unit the options ask for, or InputError.
+enum class SignalKind { kAccelerationG, kAccelerationMps2, kDeflectionM };
+
+SignalKind parse_unit_option(const std::string& unit) {
+  if (unit == "g") return SignalKind::kAccelerationG;
+  if (unit == "m/s2") return SignalKind::kAccelerationMps2;
+  if (unit == "m") return SignalKind::kDeflectionM;
+  throw InputError(fmt::format("--unit '{}': expected g, m/s2 or m", unit));
+}
+
+}  // namespace
+
+json acceleration_criteria(std::span<const double> a_g, double dt_s, double t0_s) {
+  // HIC and the clip are defined on the resultant, which is non-negative; NHTSA integrates |a|.
+  std::vector<double> magnitude(a_g.size());
+  std::transform(a_g.begin(), a_g.end(), magnitude.begin(), [](double v) { return std::abs(v); });
+  json out;
+  out["peak"] = peak_json(a_g, dt_s, t0_s);
+  out["hic15"] = hic_json(magnitude, dt_s, t0_s, 0.015);
+  out["hic36"] = hic_json(magnitude, dt_s, t0_s, 0.036);
+  out["clip3ms_cumulative"]["value"] = clip3ms_cumulative(magnitude, dt_s);
+  out["clip3ms_cumulative"]["samples"] = clip_sample_count(dt_s, 0.003);
+  out["clip3ms_contiguous"]["value"] = clip3ms_contiguous(magnitude, dt_s);
+  return out;
+}
+
+json deflection_criteria(std::span<const double> deflection_m, double dt_s, double t0_s,
+                         DummyVcConstants vc) {
+  json out;
+  out["peak"] = peak_json(deflection_m, dt_s, t0_s);
+  const VcResult r = viscous_criterion(deflection_m, dt_s, vc);
+  out["vc_peak_mps"]["value"] = r.vc_peak_mps;
+  out["vc_peak_mps"]["t_s"] = t0_s + r.t_s;
+  return out;
+}
+
+json evaluate_signal_criteria(const CriteriaOptions& options) {
+  // Options first, so that a typo is reported before the file is read.
+  const SignalKind kind = parse_unit_option(options.unit);
+  int cfc = 0;
+  std::string cfc_source;
+  if (options.cfc == "none") {
+    cfc_source = "--cfc none";
+  } else if (options.cfc == "auto") {
+    cfc = default_cfc_for_channel(options.signal_column);
+    cfc_source = fmt::format("default for channel '{}'", options.signal_column);
+  } else if (options.cfc == "60" || options.cfc == "180" || options.cfc == "600" ||
+             options.cfc == "1000") {
+    cfc = std::stoi(options.cfc);
+    cfc_source = "--cfc";
+  } else {
+    throw InputError(
+        fmt::format("--cfc '{}': expected 60, 180, 600, 1000, none or auto", options.cfc));
+  }
+  const DummyVcConstants vc = vc_constants(options.dummy);
+
+  Signal signal = read_csv_signal(options.file, options.time_column, options.signal_column);
+  const std::string file = options.file.string();
+
+  // A unit the file states (unit row or column suffix) must agree with --unit.
+  const std::string wanted = kind == SignalKind::kAccelerationG      ? "g"
+                             : kind == SignalKind::kAccelerationMps2 ? "m/s2"
+                                                                     : "m";
+  if (!signal.unit.empty() && signal.unit != wanted)
+    throw InputError(fmt::format(
+        "{}: column '{}' is in '{}' (from its unit row or name) but --unit is '{}'; pass the "
+        "matching --unit (g, m/s2 or m)",
+        file, options.signal_column, signal.unit, wanted));
+
+  // Uniform sampling: every step within kUniformSamplingTolerance of the mean step.
+  const std::size_t n = signal.t_s.size();
+  if (n < 5) throw InputError(fmt::format("{}: {} samples; the criteria need at least 5", file, n));
+  const double dt_s = (signal.t_s.back() - signal.t_s.front()) / static_cast<double>(n - 1);
+  for (std::size_t k = 1; k < n; ++k) {
+    const double step = signal.t_s[k] - signal.t_s[k - 1];
+    if (std::abs(step - dt_s) > kUniformSamplingTolerance * dt_s)
+      throw InputError(fmt::format(
+          "{}:{}: column '{}': time step {} s differs from the mean step {} s by more than {} %; "
+          "the criteria need uniform sampling (resample first)",
+          file, signal.source_lines[k], options.time_column, step, dt_s,
+          kUniformSamplingTolerance * 100.0));
+  }
+  const double t0_s = signal.t_s.front();
+
+  json warnings = json::array();
+  std::vector<double> x = std::move(signal.values);
+  // Checked before filtering: the filter's small ringing around zero is no reason to warn.
+  const bool raw_has_negative = std::any_of(x.begin(), x.end(), [](double v) { return v < 0.0; });
+  if (kind == SignalKind::kAccelerationMps2)
+    for (double& v : x) v /= kStandardGravity_mps2;
+  json filter = json::object();
+  filter["cfc"] = nullptr;
+  filter["source"] = cfc_source;
+  if (cfc > 0) {
+    x = cfc_filter(x, dt_s, cfc, options.standard);
+    filter["cfc"] = cfc;
+    filter["standard"] = std::string(cfc_standard_name(options.standard));
+    filter["padding_points"] = cfc_padding_points(n, dt_s);
+    filter["start_up"] = "ISO 6487 inverted-mirror padding, passes started at the mean of 10";
+    // Reference 2.2: CFC 60/180/600/1000 assume sampling of at least 10 x CFC.
+    if (1.0 / dt_s < 10.0 * cfc)
+      warnings.push_back(fmt::format(
+          "sampling rate {:.6g} Hz is below 10 x CFC {} ({} Hz) recommended for the class",
+          1.0 / dt_s, cfc, 10 * cfc));
+  }
+
+  json out;
+  out["file"] = file;
+  out["signal"] = options.signal_column;
+  out["time"] = options.time_column;
+  out["unit"] = wanted;
+  out["samples"] = n;
+  out["t0_s"] = t0_s;
+  out["dt_s"] = dt_s;
+  out["g_mps2"] = kStandardGravity_mps2;
+  out["filter"] = filter;
+  if (kind == SignalKind::kDeflectionM) {
+    out.update(deflection_criteria(x, dt_s, t0_s, vc));
+    out["peak_unit"] = "m";
+    out["dummy"]["name"] = options.dummy;
+    out["dummy"]["scale_factor"] = vc.scale_factor;
+    out["dummy"]["dref_m"] = vc.dref_m;
+  } else {
+    if (raw_has_negative)
+      warnings.push_back(
+          "signal has negative values; HIC and the 3 ms clips use |a| (they are defined on the "
+          "resultant)");
+    if (signal.t_s.back() - t0_s < 0.003)
+      throw InputError(fmt::format("{}: the signal spans {} s; the 3 ms clip needs at least 3 ms",
+                                   file, signal.t_s.back() - t0_s));
+    out.update(acceleration_criteria(x, dt_s, t0_s));
+    out["peak_unit"] = "g";
+  }
+  out["warnings"] = warnings;
+  return out;
+}
+
+}  // namespace psos::criteria

@@ -1,0 +1,178 @@
+#include "sim/dynamics.hpp"
+
+#include <fmt/format.h>
+
+#include <string>
+
+#include "sim/error.hpp"
+#include "sim/joints.hpp"
+
+namespace psos {
+
+const char* state_name(int i) {
+  static const std::array<const char*, kStateSize> names = {
+      "x", "z", "theta_pelvis", "phi_lower_spine", "phi_upper_spine", "phi_neck", "phi_shoulder",
+      "phi_elbow", "phi_hip", "phi_knee", "x'", "z'", "theta_pelvis'", "phi_lower_spine'",
+      "phi_upper_spine'", "phi_neck'", "phi_shoulder'", "phi_elbow'", "phi_hip'", "phi_knee'",
+      "da1", "da2", "da3", "dc1", "dc2", "dc3", "db12", "db23", "db34", "db45",
+      "dissipated_energy", "impulse_x", "impulse_z"};
+  return i >= 0 && i < kStateSize ? names[i] : "?";
+}
+
+VecN initial_coordinates(const Model& model) {
+  VecN q = VecN::Zero();
+  q[0] = model.hpoint_m.x();
+  q[1] = model.hpoint_m.y();
+  q[2] = model.segments[kPelvis].initial_angle_rad;
+  for (int s = 1; s < kNumSegments; ++s)
+    q[rotation_dof(s)] =
+        model.segments[s].initial_angle_rad - model.segments[kParent[s]].initial_angle_rad;
+  return q;
+}
+
+std::array<Vec2, kNumSegments> com_accelerations(const Model& model, const Kinematics& kin,
+                                                 const VecN& qdd) {
+  std::array<Vec2, kNumSegments> a_o, a_cm;
+  a_o.fill(Vec2::Zero());
+  a_cm.fill(Vec2::Zero());
+  std::array<double, kNumSegments> alpha{};
+  for (int s = 0; s < kNumSegments; ++s) {
+    if (s == kPelvis) {
+      a_o[s] = {qdd[0], qdd[1]};
+      alpha[s] = qdd[2];
+    } else {
+      const int p = kParent[s];
+      const Vec2 r = kin.p_Vo[s] - kin.p_Vo[p];
+      a_o[s] = a_o[p] + alpha[p] * perp(r) - kin.omega[p] * kin.omega[p] * r;
+      alpha[s] = alpha[p] + qdd[rotation_dof(s)];
+    }
+    const Vec2 c = kin.p_Vcm[s] - kin.p_Vo[s];
+    a_cm[s] = a_o[s] + alpha[s] * perp(c) - kin.omega[s] * kin.omega[s] * c;
+  }
+  (void)model;
+  return a_cm;
+}
+
+void evaluate(const Model& model, const RunSetup& setup, const History& history, double t,
+              const StateVector& y, Evaluation& ev, StateVector& ydot) {
+  const VecN q = y.segment<kNumDof>(kIdxQ);
+  const VecN qd = y.segment<kNumDof>(kIdxQd);
+  ev.t = t;
+
+  // Position and velocity stage: kinematics of the tree and the prescribed vehicle motion.
+  forward_kinematics(model, q, qd, ev.kin);
+  const Kinematics& kin = ev.kin;
+  ev.a_V = setup.pulse_active ? Vec2(model.pulse.ax_mps2(t),
+                                     model.pulse.az_mps2.empty() ? 0.0 : model.pulse.az_mps2(t))
+                              : Vec2(0, 0);
+  VecN Q = VecN::Zero();
+  ev.dissipation_W = 0;
+  ev.F_external.setZero();
+
+  // Force stage 1: gravity and the inertial load of the vehicle's acceleration on every segment.
+  const Vec2 field(-ev.a_V.x(), -model.gravity_mps2 - ev.a_V.y());
+  for (int s = 0; s < kNumSegments; ++s)
+    add_point_force(kin, s, kin.p_Vcm[s], model.segments[s].mass_kg * field, Q);
+
+  // Force stage 2: joints.
+  if (model.joints_enabled) {
+    for (int j = 0; j < kNumSegments - 1; ++j) {
+      const int s = j + 1, dof = rotation_dof(s);
+      const JointTorque jt = joint_torque(model.joints[j], q[dof], qd[dof]);
+      ev.joint_torque[j] = jt.torque_Nm;
+      Q[dof] += jt.torque_Nm;  // a relative torque acts on its own coordinate only
+      ev.dissipation_W += jt.dissipation_W;
+    }
+  } else {
+    ev.joint_torque.fill(0.0);
+  }
+
+  // Force stage 3: contacts of ellipses with the interior and with other limbs.
+  ev.contacts.resize(model.contacts.size());
+  if (model.contacts_enabled) {
+    for (std::size_t c = 0; c < model.contacts.size(); ++c) {
+      const ContactPair& pair = model.contacts[c];
+      ContactResult& cr = ev.contacts[c];
+      cr = evaluate_contact(model, pair, kin, history.contact_depth_max[c]);
+      if (!cr.active) continue;
+      const int seg = model.ellipses[pair.ellipse].segment;
+      add_point_force(kin, seg, cr.geometry.point, cr.F_V, Q);
+      const int frame = model.surfaces[pair.surface].frame;
+      if (frame >= 0) {
+        add_point_force(kin, frame, cr.geometry.point, -cr.F_V, Q);
+      } else {
+        ev.F_external += cr.F_V;
+      }
+      ev.dissipation_W += cr.dissipation_W;
+    }
+  } else {
+    for (auto& cr : ev.contacts) cr = ContactResult{};
+  }
+
+  // Force stage 4: the belt pushes on the torso at C1..C3 along its body elements.
+  const BeltVector u = y.segment<kBeltUnknowns>(kIdxBelt);
+  if (setup.belt_active) {
+    std::array<Vec2, 3> v_VC;
+    for (int i = 0; i < 3; ++i) {
+      const int seg = model.belt.c_segment[i];
+      ev.p_VC[i] = kin.point(seg, model.belt.c_m[i]);
+      v_VC[i] = kin.velocity(seg, ev.p_VC[i]);
+    }
+    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, ev.p_VC, v_VC, u);
+    for (int i = 0; i < 3; ++i) {
+      ev.F_VC[i] = -ev.belt.F_c[i] * ev.belt.n_c[i];
+      add_point_force(kin, model.belt.c_segment[i], ev.p_VC[i], ev.F_VC[i], Q);
+      ev.F_external += ev.F_VC[i];
+    }
+  } else {
+    ev.belt = BeltSolution{};
+    // Without a belt the unknowns relax to zero (they carry no force).
+    ev.belt.u_dot = -u / 1e-3;
+  }
+
+  // Acceleration stage: M q'' = Q - C by Cholesky.
+  const MatN M = mass_matrix_crba(model, kin);
+  const VecN C = velocity_product_terms(model, kin);
+  Eigen::LLT<MatN> llt(M);
+  if (llt.info() != Eigen::Success)
+    throw SimulationError(fmt::format("t = {:.6f} s: mass matrix not positive definite", t));
+  ev.qdd = llt.solve(Q - C);
+  ev.a_Vcm_rel = com_accelerations(model, kin, ev.qdd);
+
+  ydot.segment<kNumDof>(kIdxQ) = qd;
+  ydot.segment<kNumDof>(kIdxQd) = ev.qdd;
+  ydot.segment<kBeltUnknowns>(kIdxBelt) = ev.belt.u_dot;
+  ydot[kIdxDissipated] = ev.dissipation_W;
+  ydot[kIdxImpulse] = ev.F_external.x();
+  ydot[kIdxImpulse + 1] = ev.F_external.y();
+}
+
+void update_history(const Evaluation& ev, const StateVector& y, History& history) {
+  for (std::size_t c = 0; c < ev.contacts.size(); ++c)
+    if (ev.contacts[c].active)
+      history.contact_depth_max[c] =
+          std::max(history.contact_depth_max[c], ev.contacts[c].geometry.depth_m);
+  update_belt_history(ev.belt, y.segment<kBeltUnknowns>(kIdxBelt), history.belt);
+}
+
+double mechanical_energy(const Model& model, const StateVector& y) {
+  const VecN q = y.segment<kNumDof>(kIdxQ);
+  const VecN qd = y.segment<kNumDof>(kIdxQd);
+  Kinematics kin;
+  forward_kinematics(model, q, qd, kin);
+  double E = kinetic_energy(model, kin);
+  for (int s = 0; s < kNumSegments; ++s)
+    E += model.segments[s].mass_kg * model.gravity_mps2 * kin.p_Vcm[s].y();
+  if (model.joints_enabled)
+    for (int j = 0; j < kNumSegments - 1; ++j)
+      E += joint_torque(model.joints[j], q[j + 3], 0.0).potential_J;
+  if (model.contacts_enabled)
+    for (const ContactPair& pair : model.contacts) {
+      const auto g = ellipse_segment_contact(world_ellipse(model.ellipses[pair.ellipse], kin),
+                                             world_surface(model.surfaces[pair.surface], kin));
+      if (g.kind != ContactKind::kNone) E += contact_elastic_energy(pair.law, g.depth_m);
+    }
+  return E;
+}
+
+}  // namespace psos

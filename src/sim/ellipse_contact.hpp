@@ -1,0 +1,80 @@
+// Contact geometry between a rigid ellipse and a straight line segment in the (x, z) plane of the
+// vehicle frame: face contact at the ellipse's deepest point, edge contact at a segment end point
+// by the closest-point treatment (MODEL.md section 3, reference section 6.3).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace psos {
+
+/// A rigid ellipse in the plane. Its local u axis is at `angle_rad` from +x towards +z, its local
+/// w axis is u rotated by +90 degrees; `semi_u_m` and `semi_w_m` are the semi-axes along u and w.
+struct Ellipse {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double angle_rad = 0;
+  double semi_u_m = 0;
+  double semi_w_m = 0;
+};
+
+/// A straight line segment P1->P2 with unit tangent t = (p2 - p1) / L. The free side (where the
+/// occupant is) is the side of the unit normal n = normal_side * rot90(t), normal_side = +1 or -1;
+/// the solid side is -n.
+struct LineSegment {
+  Eigen::Vector2d p1 = Eigen::Vector2d::Zero();
+  Eigen::Vector2d p2 = Eigen::Vector2d::Zero();
+  int normal_side = +1;
+};
+
+/// Which feature of the segment is in contact: none, the face, or the end point p1 / p2.
+enum class ContactKind { kNone, kFace, kEdge1, kEdge2 };
+
+/// The contact geometry of one ellipse-segment pair.
+///
+/// Penetration rate: for a segment fixed in the vehicle frame, the rate of `depth_m` in every
+/// contact kind is  d(depth)/dt = -normal . v_point,  where v_point = v_c + omega x (point - c) is
+/// the velocity of the ellipse's material point at `point` (the motion of the contact point along
+/// the boundary is perpendicular to `normal` and drops out), so callers need no derivative here.
+struct ContactGeometry {
+  ContactKind kind = ContactKind::kNone;
+  /// Penetration depth [m], > 0 in contact, 0 for kNone.
+  double depth_m = 0;
+  /// Unit direction of the force ON THE ELLIPSE (pushes it out of the segment's solid side or
+  /// away from the end point); equals n for face contact; zero for kNone.
+  Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+  /// Where the force acts, on the ellipse boundary: the deepest point s for a face contact, the
+  /// boundary point closest to the end point for an edge contact; zero for kNone.
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();
+};
+
+/// Contact of `ellipse` with `segment`.
+///
+/// Face: s = c + R s_b(R^T(-n)), depth = h(R^T(-n)) - (c - p1).n, xi = (s - p1).t; a face contact
+/// if depth > 0 and 0 <= xi <= L (also when the ellipse has passed wholly to the solid side).
+/// Edge: otherwise the end point nearer to xi, if it lies inside the ellipse, is in contact with
+/// depth = its distance to the closest boundary point q, force along minus the outward ellipse
+/// normal at q, acting at q. If the nearer end is outside but the other end is inside (possible
+/// only in deep penetration), the other end is used. If neither end is inside but the segment
+/// still crosses the ellipse (deep penetration of a slender ellipse), the face rule is kept.
+/// Depth, normal and point are continuous across xi = 0 and xi = L while the depth is below the
+/// ellipse's smallest radius of curvature min(a,b)^2/max(a,b), with a = semi_u_m, b = semi_w_m.
+/// Throws CheckError (PSOS_CHECK) for a segment shorter than 1e-9 m, a normal_side other than
+/// +1/-1, or semi-axes that are not finite and positive.
+ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegment& segment);
+
+/// Result of closest_point_on_ellipse, in the ellipse's local frame.
+struct ClosestPoint {
+  /// The boundary point closest to p (one of them where it is not unique, e.g. at the centre).
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();
+  /// Whether p is strictly inside the ellipse, (p_x/a)^2 + (p_y/b)^2 < 1.
+  bool inside = false;
+  /// |q - p| [m].
+  double distance = 0;
+};
+
+/// Closest point on the boundary of the axis-aligned ellipse (x/a)^2 + (y/b)^2 = 1 to `p_local`,
+/// inside or outside, by Eberly-style bisection on the Lagrange parameter (robust for p on an axis
+/// and at the centre; q satisfies the ellipse equation to about 1e-12). Throws CheckError unless a
+/// and b are finite and > 0.
+ClosestPoint closest_point_on_ellipse(double a, double b, const Eigen::Vector2d& p_local);
+
+}  // namespace psos

@@ -1,0 +1,274 @@
+#include "sim/integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <fmt/format.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <numeric>
+#include <string>
+
+#include "sim/error.hpp"
+
+namespace psos {
+
+namespace {
+
+// Context of the C callback: the model and what the evaluations report back.
+struct CallbackData {
+  const Model* model;
+  const RunSetup* setup;
+  const History* history;
+  IntegrationStats* stats;
+  Evaluation ev;
+  std::string last_error;  // from CVODE's error handler
+  std::string rhs_error;   // from the right-hand side
+};
+
+// Output times t0 + k dt in [t0, t1] (k counted from t0, robust against accumulation).
+std::vector<double> output_times(double t0, double t1, double dt) {
+  std::vector<double> ts;
+  if (dt <= 0) return ts;
+  const long n = static_cast<long>(std::floor((t1 - t0) / dt * (1 + 1e-12)));
+  for (long k = 0; k <= n; ++k) ts.push_back(t0 + k * dt);
+  return ts;
+}
+
+// CVODE right-hand side: never throws. Returns 1 (recoverable) for a failed belt solve or a
+// non-finite derivative so that CVODE retries with a smaller step, -1 for anything else.
+int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* d = static_cast<CallbackData*>(user_data);
+  try {
+    Eigen::Map<const StateVector> ym(N_VGetArrayPointer(y));
+    StateVector yd;
+    evaluate(*d->model, *d->setup, *d->history, t, ym, d->ev, yd);
+    ++d->stats->rhs_evaluations;
+    if (!yd.allFinite()) {
+      int bad = 0;
+      for (int i = 0; i < kStateSize; ++i)
+        if (!std::isfinite(yd[i])) bad = i;
+      d->rhs_error = fmt::format("non-finite derivative of {} at t = {:.6f} s", state_name(bad), t);
+      return 1;
+    }
+    Eigen::Map<StateVector>(N_VGetArrayPointer(ydot)) = yd;
+    return 0;
+  } catch (const SimulationError& e) {
+    d->rhs_error = e.what();
+    return 1;
+  } catch (const std::exception& e) {
+    d->rhs_error = e.what();
+    return -1;
+  } catch (...) {
+    d->rhs_error = "unknown exception in the right-hand side";
+    return -1;
+  }
+}
+
+void cvode_error_handler(int, const char*, const char*, char* msg, void* user_data) {
+  auto* d = static_cast<CallbackData*>(user_data);
+  d->last_error = msg ? msg : "";
+}
+
+// RAII owner of the SUNDIALS objects of one integration.
+class Cvode {
+ public:
+  explicit Cvode(int n) {
+    if (SUNContext_Create(nullptr, &ctx_) != 0) throw SimulationError("SUNContext_Create failed");
+    y_ = N_VNew_Serial(n, ctx_);
+    atol_ = N_VNew_Serial(n, ctx_);
+    mem_ = CVodeCreate(CV_BDF, ctx_);
+    A_ = SUNDenseMatrix(n, n, ctx_);
+    ls_ = SUNLinSol_Dense(y_, A_, ctx_);
+    if (!y_ || !atol_ || !mem_ || !A_ || !ls_) throw SimulationError("CVODE allocation failed");
+  }
+  ~Cvode() {
+    if (mem_) CVodeFree(&mem_);
+    if (ls_) SUNLinSolFree(ls_);
+    if (A_) SUNMatDestroy(A_);
+    if (atol_) N_VDestroy(atol_);
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  Cvode(const Cvode&) = delete;
+  Cvode& operator=(const Cvode&) = delete;
+
+  void* mem() const { return mem_; }
+  N_Vector y() const { return y_; }
+  N_Vector atol() const { return atol_; }
+  SUNMatrix A() const { return A_; }
+  SUNLinearSolver ls() const { return ls_; }
+  SUNContext ctx() const { return ctx_; }
+
+ private:
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr, atol_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix A_ = nullptr;
+  SUNLinearSolver ls_ = nullptr;
+};
+
+void check_flag(int flag, const char* what) {
+  if (flag < 0) throw SimulationError(fmt::format("{} failed with flag {}", what, flag));
+}
+
+// The integration failed: say when and which components had the largest weighted error.
+[[noreturn]] void throw_cvode_failure(const Cvode& cv, int flag, const CallbackData& data) {
+  sunrealtype t = 0;
+  CVodeGetCurrentTime(cv.mem(), &t);
+  N_Vector w = N_VClone(cv.y()), e = N_VClone(cv.y());
+  std::string worst;
+  if (CVodeGetErrWeights(cv.mem(), w) == CV_SUCCESS &&
+      CVodeGetEstLocalErrors(cv.mem(), e) == CV_SUCCESS) {
+    const double* wp = N_VGetArrayPointer(w);
+    const double* ep = N_VGetArrayPointer(e);
+    std::vector<int> idx(kStateSize);
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+      return std::abs(wp[a] * ep[a]) > std::abs(wp[b] * ep[b]);
+    });
+    for (int k = 0; k < 3; ++k)
+      worst += fmt::format("{}{} ({:.3g})", k ? ", " : "", state_name(idx[k]),
+                           std::abs(wp[idx[k]] * ep[idx[k]]));
+  }
+  N_VDestroy(w);
+  N_VDestroy(e);
+  throw SimulationError(fmt::format(
+      "CVODE failed at t = {:.6f} s (flag {}): {}{}; largest weighted local errors: {}", t, flag,
+      data.last_error.empty() ? "no message" : data.last_error,
+      data.rhs_error.empty() ? "" : " (last right-hand-side error: " + data.rhs_error + ")",
+      worst.empty() ? "n/a" : worst));
+}
+
+void integrate_cvode(const Model& model, const RunSetup& setup, History& history, double t0,
+                     double t1, StateVector& y, const std::vector<double>& touts,
+                     const OutputFn& output, IntegrationStats& stats) {
+  const SolverParams& sp = model.solver;
+  CallbackData data{&model, &setup, &history, &stats, {}, {}, {}};
+  Cvode cv(kStateSize);
+  Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y())) = y;
+  // Absolute tolerances per state group.
+  double* atol = N_VGetArrayPointer(cv.atol());
+  for (int i = 0; i < kStateSize; ++i) {
+    if (i < kIdxQd) atol[i] = sp.atol_position_m;
+    else if (i < kIdxBelt) atol[i] = sp.atol_velocity_mps;
+    else if (i < kIdxDissipated) atol[i] = sp.atol_belt;
+    else atol[i] = 1e3;  // bookkeeping integrals take no part in step-size control
+  }
+  check_flag(CVodeInit(cv.mem(), cvode_rhs, t0, cv.y()), "CVodeInit");
+  check_flag(CVodeSVtolerances(cv.mem(), sp.rtol, cv.atol()), "CVodeSVtolerances");
+  check_flag(CVodeSetUserData(cv.mem(), &data), "CVodeSetUserData");
+  check_flag(CVodeSetErrHandlerFn(cv.mem(), cvode_error_handler, &data), "CVodeSetErrHandlerFn");
+  check_flag(CVodeSetLinearSolver(cv.mem(), cv.ls(), cv.A()), "CVodeSetLinearSolver");
+  check_flag(CVodeSetMaxNumSteps(cv.mem(), sp.max_steps), "CVodeSetMaxNumSteps");
+  check_flag(CVodeSetMaxStep(cv.mem(), sp.max_step_s), "CVodeSetMaxStep");
+  check_flag(CVodeSetMaxErrTestFails(cv.mem(), 20), "CVodeSetMaxErrTestFails");
+  check_flag(CVodeSetMaxConvFails(cv.mem(), 50), "CVodeSetMaxConvFails");
+
+  // Stop (and restart) at every discontinuity of the pulse inside the interval.
+  std::vector<double> stops;
+  if (setup.pulse_active)
+    for (double tb : model.pulse.breakpoints_s)
+      if (tb > t0 && tb < t1) stops.push_back(tb);
+  stops.push_back(t1);
+
+  StateVector yd;
+  Evaluation ev;
+  std::size_t next_out = 0;
+  auto emit_until = [&](double t_reached) {
+    while (next_out < touts.size() && touts[next_out] <= t_reached * (1 + 1e-14) + 1e-15) {
+      const double to = std::min(touts[next_out], t_reached);
+      N_Vector tmp = N_VClone(cv.y());
+      CVodeGetDky(cv.mem(), to, 0, tmp);
+      StateVector yo = Eigen::Map<StateVector>(N_VGetArrayPointer(tmp));
+      N_VDestroy(tmp);
+      evaluate(model, setup, history, to, yo, ev, yd);
+      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      if (output) output(to, yo, ev);
+      ++next_out;
+    }
+  };
+  // The first output at t0 comes from the initial state itself.
+  if (!touts.empty() && touts[0] <= t0) {
+    evaluate(model, setup, history, t0, y, ev, yd);
+    if (output) output(t0, y, ev);
+    next_out = 1;
+  }
+  double t = t0;
+  for (double tstop : stops) {
+    check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
+    while (t < tstop) {
+      sunrealtype tret = 0;
+      const int flag = CVode(cv.mem(), tstop, cv.y(), &tret, CV_ONE_STEP);
+      if (flag < 0) throw_cvode_failure(cv, flag, data);
+      ++stats.steps;
+      t = tret;
+      // Accepted step: update the history from the state at its end, then the outputs.
+      Eigen::Map<StateVector> ym(N_VGetArrayPointer(cv.y()));
+      evaluate(model, setup, history, t, ym, ev, yd);
+      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      if (!ev.belt.converged) ++stats.belt_unconverged;
+      update_history(ev, ym, history);
+      emit_until(t);
+    }
+    if (tstop < t1) check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
+  }
+  emit_until(t1);
+  y = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
+}
+
+void integrate_rk4(const Model& model, const RunSetup& setup, History& history, double t0,
+                   double t1, StateVector& y, const std::vector<double>& touts,
+                   const OutputFn& output, IntegrationStats& stats) {
+  const double h_nominal = model.solver.step_s;
+  const long n = std::max(1L, static_cast<long>(std::ceil((t1 - t0) / h_nominal - 1e-9)));
+  const double h = (t1 - t0) / n;
+  Evaluation ev;
+  StateVector k1, k2, k3, k4;
+  std::size_t next_out = 0;
+  auto rhs = [&](double t, const StateVector& yy, StateVector& out) {
+    evaluate(model, setup, history, t, yy, ev, out);
+    ++stats.rhs_evaluations;
+    if (!out.allFinite())
+      throw SimulationError(fmt::format("RK4: non-finite derivative at t = {:.6f} s", t));
+  };
+  for (long i = 0; i <= n; ++i) {
+    const double t = t0 + i * h;
+    // Outputs at the step points nearest to the requested times (exact when the output
+    // interval is a multiple of the step).
+    while (next_out < touts.size() && touts[next_out] <= t + 0.5 * h) {
+      rhs(t, y, k1);
+      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      if (output) output(touts[next_out], y, ev);
+      ++next_out;
+    }
+    if (i == n) break;
+    rhs(t, y, k1);
+    update_history(ev, y, history);
+    stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+    if (!ev.belt.converged) ++stats.belt_unconverged;
+    rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
+    rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
+    rhs(t + h, y + h * k3, k4);
+    y += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    ++stats.steps;
+  }
+}
+
+}  // namespace
+
+void integrate(const Model& model, const RunSetup& setup, History& history, double t0,
+               double t1, StateVector& y, double output_interval, const OutputFn& output,
+               IntegrationStats& stats) {
+  const auto touts = output ? output_times(t0, t1, output_interval) : std::vector<double>{};
+  if (model.solver.method == SolverParams::Method::kRk4)
+    integrate_rk4(model, setup, history, t0, t1, y, touts, output, stats);
+  else
+    integrate_cvode(model, setup, history, t0, t1, y, touts, output, stats);
+}
+
+}  // namespace psos

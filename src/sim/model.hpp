@@ -1,0 +1,179 @@
+// The constant model of a PSOS run: occupant, vehicle interior, belt, pulse, solver and output
+// settings, all in SI units. Built once from the configuration (sim/config.hpp) and never changed
+// by a simulation; per-run data lives in sim/state.hpp.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "sim/table.hpp"
+
+namespace psos {
+
+inline constexpr int kNumSegments = 8;
+inline constexpr int kNumDof = 10;
+
+/// Segment indices (MODEL.md section 2). Segment 0 is the floating base.
+enum Segment : int {
+  kPelvis = 0,     // lower torso, floating base: x, z, theta
+  kAbdomen = 1,    // middle torso, lower spine joint
+  kThorax = 2,     // upper torso, upper spine joint
+  kHead = 3,       // head with neck, neck joint
+  kUpperArm = 4,   // shoulder
+  kLowerArm = 5,   // elbow
+  kThigh = 6,      // hip
+  kLowerLeg = 7,   // knee
+};
+
+/// Generalised coordinates: q = [x, z, theta_pelvis, phi_lower_spine, phi_upper_spine, phi_neck,
+/// phi_shoulder, phi_elbow, phi_hip, phi_knee]. Joint j (0..6) is DOF 3 + j and moves segment j+1.
+inline constexpr std::array<const char*, kNumSegments> kSegmentNames = {
+    "pelvis", "abdomen", "thorax", "head", "upper_arm", "lower_arm", "thigh", "lower_leg"};
+inline constexpr std::array<const char*, kNumSegments - 1> kJointNames = {
+    "lower_spine", "upper_spine", "neck", "shoulder", "elbow", "hip", "knee"};
+inline constexpr std::array<int, kNumSegments> kParent = {-1, kPelvis, kAbdomen, kThorax,
+                                                          kThorax, kUpperArm, kPelvis, kThigh};
+
+/// A rigid segment. Its frame has the origin at the joint to its parent (the pelvis: the hip joint,
+/// the H-point), local axis u from that joint towards the distal end, w = u turned +90 degrees.
+struct SegmentParams {
+  double mass_kg = 0;
+  double inertia_kgm2 = 0;           // about the centre of mass, lateral axis
+  Eigen::Vector2d com_m{0, 0};       // centre of mass in the segment frame (u, w)
+  Eigen::Vector2d joint_m{0, 0};     // position of this segment's joint in the PARENT frame
+  double initial_angle_rad = 0;      // absolute angle of u in the vehicle frame at t = 0
+};
+
+/// A viscoelastic joint with Coulomb friction and progressive stops (MODEL.md section 2).
+/// Torque = -k (phi - phi0) - c phi' - friction(phi') - stop(phi, phi').
+struct JointParams {
+  double stiffness_Nm_per_rad = 0;
+  double damping_Nms_per_rad = 0;
+  double friction_Nm = 0;                 // Coulomb level
+  double friction_velocity_radps = 0.05;  // regularisation: tanh(phi'/v)
+  double neutral_rad = 0;                 // phi0 (relative angle)
+  double stop_min_rad = -3;               // relative angle where the extension stop starts
+  double stop_max_rad = 3;                // relative angle where the flexion stop starts
+  double stop_stiffness_Nm_per_rad = 0;   // reached after the ramp
+  double stop_ramp_rad = 0.1;             // stiffness grows linearly over this angle
+  double stop_damping_Nms_per_rad = 0;    // scaled with the stop's engagement
+};
+
+/// A contact ellipse fixed to a segment.
+struct EllipseParams {
+  std::string name;
+  int segment = 0;
+  Eigen::Vector2d center_m{0, 0};  // in the segment frame
+  double angle_rad = 0;            // of its first semi-axis relative to the segment's u axis
+  double semi_u_m = 0.05;          // semi-axis along its own u
+  double semi_w_m = 0.05;          // semi-axis along its own w
+};
+
+/// Force-penetration characteristic of a contact: loading table, linear unloading with a permanent
+/// set fraction, damping on the penetration rate and regularised Coulomb friction.
+struct ContactLaw {
+  Table loading_N;                       // F(depth_m), depth >= 0, F(0) = 0
+  double unloading_stiffness_N_per_m = 0;  // slope of the unloading line; 0: elastic (no hysteresis)
+  double damping_Ns_per_m = 0;
+  double friction = 0;
+  double friction_velocity_mps = 0.01;
+};
+
+/// A straight surface: a line segment fixed to the vehicle (frame = -1) or to an occupant segment
+/// (frame = segment index, for contacts between limbs). The contact normal points to the side
+/// `normal_side` (+1: rot90(p2 - p1), -1 the other side), where the occupant is.
+struct SurfaceParams {
+  std::string name;
+  int frame = -1;
+  Eigen::Vector2d p1_m{0, 0}, p2_m{0, 0};
+  int normal_side = 1;
+};
+
+/// An ellipse-surface pair that may touch, with its force law.
+struct ContactPair {
+  int ellipse = 0;
+  int surface = 0;
+  ContactLaw law;
+};
+
+/// Crash pulse a_V(t): vehicle acceleration along +x (a frontal crash decelerates: a_V < 0), and
+/// optionally along z. Stored as tables after scaling.
+struct Pulse {
+  Table ax_mps2;
+  Table az_mps2;
+  double delta_v_mps = 0;   // velocity change of the scaled pulse (positive number)
+  double duration_s = 0;    // end of the non-zero part: a discontinuity time for the integrator
+  std::vector<double> breakpoints_s;  // times where a_V has a kink or a jump
+};
+
+/// Force law of one belt-system element: F(d, d') = elastic(d, history) + rate(d') with cut-offs by
+/// element kind. Tabular elastic part with a loading table and either an unloading table (the
+/// scaled-branch hysteresis of the webbing data) or none; or a polynomial sum k_i d^i.
+struct ElementLaw {
+  enum class Elastic { kTable, kPolynomial };
+  Elastic elastic = Elastic::kTable;
+  Table loading;                    // F(d) on first loading
+  Table unloading;                  // F(d) unloading from the table's last point; empty: elastic
+  std::vector<double> poly_k;       // k_1, k_2, ... (F = sum k_i d^i)
+  std::vector<double> poly_c;       // c_1, c_2, ... (F += sum c_j |d'|^j sign(d'))
+  double regularization_damping = 0;  // eta: always-on viscous part that keeps the belt
+                                      // equations solvable (sim/belt.hpp)
+};
+
+/// The three-point belt of MODEL.md section 4.
+struct BeltParams {
+  bool enabled = false;
+  Eigen::Vector2d a1_m{0, 0}, a2_m{0, 0}, a3_m{0, 0};  // anchors in the vehicle frame
+  std::array<Eigen::Vector2d, 3> c_m;                  // C1..C3 in their segment frames
+  std::array<int, 3> c_segment = {kThorax, kAbdomen, kPelvis};
+  std::array<double, 3> c_length_m = {0.1, 0.08, 0.05};  // unloaded lengths of c1..c3
+  double a2_length_m = 0.09;                           // unloaded length of the buckle element a2
+  std::array<ElementLaw, 3> anchor;                    // a1..a3, deflection in m
+  std::array<ElementLaw, 3> body;                      // c1..c3, compression in m
+  std::array<ElementLaw, 5> webbing;                   // b1..b5, strain (-)
+  std::array<double, 4> friction = {0.05, 0.05, 0.2, 0.05};  // mu at B2..B5
+  double slack_m = 0.0;                                // extra webbing at t = 0
+};
+
+struct SolverParams {
+  enum class Method { kCvode, kRk4 };
+  Method method = Method::kCvode;
+  double rtol = 1e-6;
+  double atol_position_m = 1e-7;
+  double atol_velocity_mps = 1e-5;
+  double atol_belt = 1e-8;
+  double step_s = 1e-5;          // RK4
+  double max_step_s = 5e-4;      // CVODE
+  double end_time_s = 0.2;
+  int max_steps = 2000000;
+  double settle_time_s = 0.4;    // pre-simulation under gravity for the settled posture; 0: none
+};
+
+struct OutputParams {
+  double interval_s = 1e-4;
+  bool isomme = true;
+};
+
+struct Model {
+  std::string name;
+  double gravity_mps2 = 9.80665;
+  double occupant_scale = 1.0;
+  std::array<SegmentParams, kNumSegments> segments;
+  std::array<JointParams, kNumSegments - 1> joints;
+  Eigen::Vector2d hpoint_m{0, 0};           // initial position of the pelvis frame origin
+  std::vector<EllipseParams> ellipses;
+  std::vector<SurfaceParams> surfaces;
+  std::vector<ContactPair> contacts;
+  Pulse pulse;
+  BeltParams belt;
+  SolverParams solver;
+  OutputParams output;
+  // Switches for physics tests.
+  bool joints_enabled = true;
+  bool contacts_enabled = true;
+};
+
+}  // namespace psos

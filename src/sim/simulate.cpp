@@ -1,0 +1,241 @@
+#include "sim/simulate.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "sim/element_law.hpp"
+#include "sim/error.hpp"
+#include "sim/metrics.hpp"
+
+namespace psos {
+
+const std::vector<double>& TimeSeries::at(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return columns[i];
+  throw CheckError(fmt::format("no time-series column '{}'", name));
+}
+
+namespace {
+
+// Column recorder: the first sample defines the columns, later samples append in order.
+class Recorder {
+ public:
+  explicit Recorder(TimeSeries& ts) : ts_(ts) {}
+  void begin_row() { col_ = 0; }
+  void add(const std::string& name, double v) {
+    if (first_) {
+      ts_.names.push_back(name);
+      ts_.columns.emplace_back();
+    }
+    PSOS_CHECK(col_ < ts_.columns.size() && ts_.names[col_] == name, "column {} out of order",
+               name);
+    ts_.columns[col_++].push_back(v);
+  }
+  void end_row() { first_ = false; }
+
+ private:
+  TimeSeries& ts_;
+  std::size_t col_ = 0;
+  bool first_ = true;
+};
+
+History fresh_history(const Model& model) {
+  History h;
+  h.contact_depth_max.assign(model.contacts.size(), 0.0);
+  return h;
+}
+
+// Contact depths of the state, as the history of a posture that has come to rest.
+void reset_history_to(const Model& model, const StateVector& y, History& h) {
+  RunSetup setup;
+  setup.pulse_active = false;
+  Evaluation ev;
+  StateVector yd;
+  evaluate(model, setup, h, 0.0, y, ev, yd);
+  for (std::size_t c = 0; c < ev.contacts.size(); ++c)
+    h.contact_depth_max[c] = ev.contacts[c].active ? ev.contacts[c].geometry.depth_m : 0.0;
+}
+
+StateVector initial_state(const Model& model) {
+  StateVector y = StateVector::Zero();
+  y.segment<kNumDof>(kIdxQ) = initial_coordinates(model);
+  return y;
+}
+
+SimulationResult run_crash(const Model& model, const RunSetup& setup, History history,
+                           StateVector y) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  SimulationResult res;
+  res.contact_force_peak_N.assign(model.contacts.size(), 0.0);
+  const StateVector y0 = y;
+  Recorder rec(res.series);
+  double belt_work_J = 0, last_power = 0, last_t = 0;
+  bool have_last = false;
+
+  const OutputFn output = [&](double t, const StateVector& ys, const Evaluation& ev) {
+    const Kinematics& kin = ev.kin;
+    const BeltSolution& b = ev.belt;
+    rec.begin_row();
+    rec.add("t_s", t);
+    for (int j = 0; j < 5; ++j) rec.add(fmt::format("F_b{}_N", j + 1), b.F_b[j]);
+    for (int i = 0; i < 3; ++i) rec.add(fmt::format("F_a{}_N", i + 1), b.F_a[i]);
+    for (int i = 0; i < 3; ++i) rec.add(fmt::format("F_c{}_N", i + 1), b.F_c[i]);
+    for (int j = 0; j < 5; ++j) rec.add(fmt::format("strain_b{}", j + 1), b.strain[j]);
+    for (int i = 0; i < 3; ++i) rec.add(fmt::format("defl_c{}_m", i + 1), ys[kIdxBelt + kDc1 + i]);
+    for (int i = 0; i < 3; ++i) rec.add(fmt::format("defl_a{}_m", i + 1), ys[kIdxBelt + kDa1 + i]);
+    static const std::array<const char*, 4> glide = {"glide_b12_m", "glide_b23_m", "glide_b34_m",
+                                                     "glide_b45_m"};
+    for (int k = 0; k < 4; ++k) rec.add(glide[k], ys[kIdxBelt + kG12 + k]);
+    rec.add("belt_residual_N", b.residual_max_N);
+    for (int k = 0; k < 4; ++k) rec.add(fmt::format("glide_mode_B{}", k + 2), static_cast<int>(b.mode[k]));
+    for (int k = 0; k < 4; ++k) rec.add(fmt::format("wrap_B{}_rad", k + 2), b.wrap_rad[k]);
+    for (int j = 0; j < 5; ++j) rec.add(fmt::format("length_b{}_m", j + 1), b.length_m[j]);
+    for (int j = 0; j < 5; ++j) rec.add(fmt::format("rest_length_b{}_m", j + 1), b.rest_length_m[j]);
+    const Vec2 a_head = ev.a_Vcm_rel[kHead] + ev.a_V;
+    const Vec2 a_chest = ev.a_Vcm_rel[kThorax] + ev.a_V;
+    const double g0 = 9.80665;
+    rec.add("head_acc_res_g", a_head.norm() / g0);
+    rec.add("chest_acc_res_g", a_chest.norm() / g0);
+    rec.add("chest_acc_x_mps2", a_chest.x());
+    rec.add("chest_acc_z_mps2", a_chest.y());
+    rec.add("head_acc_x_mps2", a_head.x());
+    rec.add("head_acc_z_mps2", a_head.y());
+    rec.add("vehicle_acc_x_mps2", ev.a_V.x());
+    for (int s = 0; s < kNumSegments; ++s) {
+      rec.add(fmt::format("seg{}_x_m", s + 1), kin.p_Vo[s].x());
+      rec.add(fmt::format("seg{}_z_m", s + 1), kin.p_Vo[s].y());
+      rec.add(fmt::format("seg{}_angle_rad", s + 1), kin.theta[s]);
+    }
+    rec.add("head_cg_x_m", kin.p_Vcm[kHead].x());
+    rec.add("head_cg_z_m", kin.p_Vcm[kHead].y());
+    for (int k = 0; k < 6; ++k) {
+      rec.add(fmt::format("B{}_x_m", k + 1), b.p_VB[k].x());
+      rec.add(fmt::format("B{}_z_m", k + 1), b.p_VB[k].y());
+    }
+    for (std::size_t c = 0; c < model.contacts.size(); ++c) {
+      const auto& pair = model.contacts[c];
+      const double fn = ev.contacts[c].active ? ev.contacts[c].normal_N : 0.0;
+      rec.add(fmt::format("contact_{}_{}_N", model.ellipses[pair.ellipse].name,
+                          model.surfaces[pair.surface].name),
+              fn);
+      res.contact_force_peak_N[c] = std::max(res.contact_force_peak_N[c], fn);
+    }
+    // Power into webbing and anchors: what the body gives to the belt system minus what the
+    // body elements take (docs/model.md, belt energy).
+    double power = 0;
+    if (setup.belt_active) {
+      for (int i = 0; i < 3; ++i) {
+        const int seg = model.belt.c_segment[i];
+        power -= ev.F_VC[i].dot(kin.velocity(seg, ev.p_VC[i]));
+        power -= b.F_c[i] * b.u_dot[kDc1 + i];
+      }
+    }
+    if (have_last) belt_work_J += 0.5 * (power + last_power) * (t - last_t);
+    last_power = power;
+    last_t = t;
+    have_last = true;
+    rec.add("belt_work_J", belt_work_J);
+    rec.end_row();
+  };
+
+  IntegrationStats stats;
+  integrate(model, setup, history, 0.0, model.solver.end_time_s, y, model.output.interval_s,
+            output, stats);
+
+  // Energy still recoverable from webbing and anchors at the end.
+  double recoverable = 0;
+  if (setup.belt_active) {
+    Evaluation ev;
+    StateVector yd;
+    evaluate(model, setup, history, model.solver.end_time_s, y, ev, yd);
+    for (int j = 0; j < 5; ++j)
+      recoverable += ev.belt.rest_length_m[j] *
+                     recoverable_energy(model.belt.webbing[j], ev.belt.strain[j],
+                                        history.belt.strain_max[j]);
+    for (int i = 0; i < 3; ++i)
+      recoverable += recoverable_energy(model.belt.anchor[i], y[kIdxBelt + kDa1 + i],
+                                        history.belt.anchor_max[i]);
+  }
+
+  Diagnostics& d = res.diagnostics;
+  d.belt_residual_max_N = stats.belt_residual_max_N;
+  d.steps = stats.steps;
+  d.rhs_evaluations = stats.rhs_evaluations;
+  d.belt_unconverged = stats.belt_unconverged;
+  d.energy_dissipated_J = y[kIdxDissipated] - y0[kIdxDissipated];
+  d.impulse_Ns = {y[kIdxImpulse] - y0[kIdxImpulse], y[kIdxImpulse + 1] - y0[kIdxImpulse + 1]};
+  {
+    Kinematics k0, k1;
+    forward_kinematics(model, y0.segment<kNumDof>(kIdxQ), y0.segment<kNumDof>(kIdxQd), k0);
+    forward_kinematics(model, y.segment<kNumDof>(kIdxQ), y.segment<kNumDof>(kIdxQd), k1);
+    const MassCentre m0 = mass_centre(model, k0), m1 = mass_centre(model, k1);
+    d.momentum_change_Ns = m1.mass_kg * (m1.v_V - m0.v_V);
+    // Impulse of gravity and inertial load: m (g - a_V) integrated over the run.
+    const double T = model.solver.end_time_s;
+    const double dvx = setup.pulse_active ? model.pulse.ax_mps2.integral(0.0, T) : 0.0;
+    const double dvz = setup.pulse_active && !model.pulse.az_mps2.empty()
+                           ? model.pulse.az_mps2.integral(0.0, T)
+                           : 0.0;
+    d.body_load_impulse_Ns = m1.mass_kg * Vec2(-dvx, -model.gravity_mps2 * T - dvz);
+  }
+  res.final_state = y;
+  res.metrics = compute_metrics(model, res.series, belt_work_J - recoverable);
+  d.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  return res;
+}
+
+}  // namespace
+
+StateVector settle(const Model& model, long* steps) {
+  StateVector y = initial_state(model);
+  if (model.solver.settle_time_s <= 0) return y;
+  RunSetup setup;
+  setup.pulse_active = false;
+  setup.belt_active = false;
+  History h = fresh_history(model);
+  IntegrationStats stats;
+  Model settle_model = model;
+  settle_model.solver.method = SolverParams::Method::kCvode;
+  settle_model.solver.max_step_s = 0.01;
+  integrate(settle_model, setup, h, 0.0, model.solver.settle_time_s, y, 0.0, nullptr, stats);
+  if (steps) *steps = stats.steps;
+  y.segment<kNumDof>(kIdxQd).setZero();
+  y.segment<kBeltUnknowns>(kIdxBelt).setZero();
+  y.tail<3>().setZero();
+  return y;
+}
+
+SimulationResult simulate(const Model& model) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  long settle_steps = 0;
+  const StateVector y = settle(model, &settle_steps);
+  History history = fresh_history(model);
+  reset_history_to(model, y, history);
+  RunSetup setup;
+  setup.pulse_active = true;
+  setup.belt_active = model.belt.enabled;
+  if (setup.belt_active) {
+    Kinematics kin;
+    forward_kinematics(model, y.segment<kNumDof>(kIdxQ), VecN::Zero(), kin);
+    std::array<Vec2, 3> p_VC;
+    for (int i = 0; i < 3; ++i) p_VC[i] = kin.point(model.belt.c_segment[i], model.belt.c_m[i]);
+    setup.belt_fit = fit_belt(model.belt, p_VC);
+  }
+  SimulationResult res = run_crash(model, setup, history, y);
+  res.diagnostics.settle_steps = settle_steps;
+  res.diagnostics.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  return res;
+}
+
+SimulationResult simulate_from(const Model& model, const StateVector& y0, bool pulse_active) {
+  History history = fresh_history(model);
+  RunSetup setup;
+  setup.pulse_active = pulse_active;
+  setup.belt_active = false;
+  return run_crash(model, setup, history, y0);
+}
+
+}  // namespace psos

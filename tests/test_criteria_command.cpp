@@ -1,0 +1,235 @@
+// Tests of the computation behind `psos criteria` (shared/design/INTERFACE.md).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sim/criteria/cfc.hpp"
+#include "sim/criteria/criteria_command.hpp"
+#include "sim/criteria/hic.hpp"
+#include "sim/criteria/thorax.hpp"
+#include "sim/error.hpp"
+
+namespace psos::criteria {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = std::numbers::pi;
+
+class CriteriaCommand : public testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = fs::temp_directory_path() /
+           ("psos_criteria_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // Writes t_s and one column; times are t0 + k*dt printed with round-trip precision.
+  fs::path write_csv(const std::string& name, const std::string& column,
+                     const std::vector<double>& values, double t0, double dt) const {
+    const fs::path p = dir_ / name;
+    std::ofstream out(p);
+    out << "t_s," << column << "\n";
+    for (std::size_t k = 0; k < values.size(); ++k)
+      out << fmt::format("{},{}\n", t0 + static_cast<double>(k) * dt, values[k]);
+    return p;
+  }
+  fs::path dir_;
+};
+
+// 80 g / 10 ms half-sine at 10 kHz (reference 1.4), with 10 ms of zeros before and 40 ms after.
+std::vector<double> padded_half_sine(double scale) {
+  std::vector<double> a(601, 0.0);
+  for (std::size_t k = 0; k <= 100; ++k)
+    a[100 + k] = scale * 80.0 * std::sin(kPi * static_cast<double>(k) / 100.0);
+  return a;
+}
+
+TEST_F(CriteriaCommand, UnfilteredHalfSineGivesReferenceHicAndClips) {
+  const auto a = padded_half_sine(1.0);
+  const auto p = write_csv("head.csv", "head_acc_res_g", a, -0.01, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "head_acc_res_g";
+  o.cfc = "none";
+  const nlohmann::json j = evaluate_signal_criteria(o);
+  EXPECT_NEAR(j["hic15"]["value"].get<double>(), 237.254, 5e-4);
+  EXPECT_NEAR(j["hic15"]["t1_s"].get<double>(), 0.0016, 1e-9);  // t0 = -10 ms added
+  EXPECT_NEAR(j["hic15"]["t2_s"].get<double>(), 0.0084, 1e-9);
+  EXPECT_NEAR(j["hic36"]["value"].get<double>(), 237.254, 5e-4);
+  EXPECT_NEAR(j["peak"]["value"].get<double>(), 80.0, 1e-9);
+  EXPECT_NEAR(j["peak"]["t_s"].get<double>(), 0.005, 1e-9);
+  const double clip = 80.0 * std::cos(kPi * 0.003 / 0.020);
+  EXPECT_NEAR(j["clip3ms_cumulative"]["value"].get<double>() / clip, 1.0, 5e-3);
+  EXPECT_NEAR(j["clip3ms_contiguous"]["value"].get<double>() / clip, 1.0, 5e-3);
+  EXPECT_EQ(j["g_mps2"].get<double>(), 9.80665);
+  EXPECT_TRUE(j["filter"]["cfc"].is_null());
+  EXPECT_EQ(j["samples"].get<int>(), 601);
+  EXPECT_NEAR(j["dt_s"].get<double>(), 1e-4, 1e-15);
+  EXPECT_TRUE(j["warnings"].empty());
+  EXPECT_FALSE(j.contains("vc_peak_mps"));
+}
+
+TEST_F(CriteriaCommand, AutoFilterUsesChannelDefaultAndMatchesLibraryFunctions) {
+  // "Test data and simulation are judged alike": the command equals the library calls.
+  const auto a = padded_half_sine(1.0);
+  const auto p = write_csv("head.csv", "head_acc_res_g", a, 0.0, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "head_acc_res_g";
+  const nlohmann::json j = evaluate_signal_criteria(o);
+  EXPECT_EQ(j["filter"]["cfc"].get<int>(), 1000);
+  EXPECT_EQ(j["filter"]["standard"].get<std::string>(), "SAE J211-1");
+  EXPECT_EQ(j["filter"]["padding_points"].get<int>(), 100);
+  EXPECT_TRUE(j["warnings"].empty());  // filter ringing below zero is not warned about
+  const std::vector<double> filtered = cfc_filter(a, 1e-4, 1000, CfcStandard::kSaeJ211);
+  const nlohmann::json direct = acceleration_criteria(filtered, 1e-4, 0.0);
+  for (const char* key : {"peak", "hic15", "hic36", "clip3ms_cumulative", "clip3ms_contiguous"})
+    EXPECT_EQ(j[key], direct[key]) << key;
+  // CFC 1000 barely touches a 10 ms pulse.
+  EXPECT_NEAR(j["hic15"]["value"].get<double>() / 237.254, 1.0, 0.02);
+}
+
+TEST_F(CriteriaCommand, MetresPerSecondSquaredAreConvertedWithStandardGravity) {
+  const auto p_g = write_csv("g.csv", "acc", padded_half_sine(1.0), 0.0, 1e-4);
+  const auto p_si = write_csv("si.csv", "acc", padded_half_sine(kStandardGravity_mps2), 0.0, 1e-4);
+  CriteriaOptions o;
+  o.time_column = "t_s";
+  o.signal_column = "acc";
+  o.cfc = "1000";
+  o.file = p_g;
+  const nlohmann::json in_g = evaluate_signal_criteria(o);
+  o.file = p_si;
+  o.unit = "m/s2";
+  const nlohmann::json in_si = evaluate_signal_criteria(o);
+  EXPECT_NEAR(in_si["hic36"]["value"].get<double>() / in_g["hic36"]["value"].get<double>(), 1.0,
+              1e-9);
+  EXPECT_EQ(in_si["unit"].get<std::string>(), "m/s2");
+}
+
+TEST_F(CriteriaCommand, DeflectionGivesPeakAndViscousCriterionWithDummyConstants) {
+  const double dt = 1e-4, d0 = 0.04, period = 0.06;
+  std::vector<double> d(601);
+  for (std::size_t k = 0; k < d.size(); ++k)
+    d[k] = d0 * std::sin(kPi * static_cast<double>(k) * dt / period);
+  const auto p = write_csv("defl.csv", "defl_c1_m", d, 0.0, dt);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "defl_c1_m";
+  o.unit = "m";
+  o.cfc = "none";
+  o.dummy = "hybrid3_05f";
+  const nlohmann::json j = evaluate_signal_criteria(o);
+  const DummyVcConstants c = vc_constants("hybrid3_05f");
+  const double expected = c.scale_factor * kPi * d0 * d0 / (2.0 * c.dref_m * period);
+  EXPECT_NEAR(j["vc_peak_mps"]["value"].get<double>() / expected, 1.0, 1e-3);
+  EXPECT_NEAR(j["vc_peak_mps"]["t_s"].get<double>(), 0.015, 1e-4);
+  EXPECT_NEAR(j["peak"]["value"].get<double>(), d0, 1e-12);
+  EXPECT_EQ(j["dummy"]["dref_m"].get<double>(), 0.187);
+  EXPECT_EQ(j["dummy"]["scale_factor"].get<double>(), 1.3);
+  EXPECT_FALSE(j.contains("hic15"));
+  // With the default CFC of a chest deflection (180), VC changes little for a 60 ms pulse.
+  o.cfc = "auto";
+  const nlohmann::json f = evaluate_signal_criteria(o);
+  EXPECT_EQ(f["filter"]["cfc"].get<int>(), 180);
+  EXPECT_NEAR(f["vc_peak_mps"]["value"].get<double>() / expected, 1.0, 1e-2);
+}
+
+// Expects InputError whose message contains every needle.
+template <typename F>
+void expect_input_error(F f, std::initializer_list<std::string> needles) {
+  try {
+    f();
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    for (const auto& needle : needles)
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CriteriaCommand, NonUniformSamplingIsInputErrorNamingFileAndLine) {
+  const fs::path p = dir_ / "jitter.csv";
+  {
+    std::ofstream out(p);
+    out << "t_s,acc\n";
+    for (int k = 0; k < 100; ++k) out << (k < 50 ? k * 1e-4 : 0.005 + (k - 50) * 2e-4) << ",1\n";
+  }
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "acc";
+  o.cfc = "none";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {p.string() + ":", "uniform"});
+}
+
+TEST_F(CriteriaCommand, BadOptionsAreInputErrors) {
+  const auto p = write_csv("a.csv", "head_acc_res_g", padded_half_sine(1.0), 0.0, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "head_acc_res_g";
+  o.unit = "ft/s2";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {"--unit", "ft/s2"});
+  o.unit = "g";
+  o.cfc = "300";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {"--cfc", "300"});
+  o.cfc = "none";
+  o.dummy = "crash_test_teddy";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {"crash_test_teddy"});
+  o.dummy = "hybrid3_50m";
+  o.unit = "m/s2";  // the column name says g
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {p.string(), "'g'", "--unit"});
+  o.unit = "g";
+  o.signal_column = "missing";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {p.string() + ":1:", "missing"});
+}
+
+TEST_F(CriteriaCommand, AutoFilterForUnknownChannelNameAsksForExplicitClass) {
+  const auto p = write_csv("a.csv", "acc", padded_half_sine(1.0), 0.0, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "acc";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {"'acc'", "CFC"});
+}
+
+TEST_F(CriteriaCommand, TooFewSamplesIsInputError) {
+  const auto p = write_csv("short.csv", "acc", {1.0, 2.0, 3.0}, 0.0, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "acc";
+  o.cfc = "none";
+  expect_input_error([&] { evaluate_signal_criteria(o); }, {p.string(), "samples"});
+}
+
+TEST_F(CriteriaCommand, NegativeAccelerationIsEvaluatedAsMagnitudeWithWarning) {
+  auto a = padded_half_sine(1.0);
+  for (double& v : a) v = -v;
+  const auto p = write_csv("neg.csv", "acc", a, 0.0, 1e-4);
+  CriteriaOptions o;
+  o.file = p;
+  o.time_column = "t_s";
+  o.signal_column = "acc";
+  o.cfc = "none";
+  const nlohmann::json j = evaluate_signal_criteria(o);
+  EXPECT_NEAR(j["hic15"]["value"].get<double>(), 237.254, 5e-4);
+  EXPECT_NEAR(j["peak"]["value"].get<double>(), -80.0, 1e-9);
+  EXPECT_EQ(j["warnings"].size(), 1u);
+}
+
+}  // namespace
+}  // namespace psos::criteria

@@ -1,0 +1,294 @@
+// Tests of the NLopt wrapper (src/opt/optimizer) and the case executor (src/opt/executor).
+// GCC 12 reports a false -Warray-bounds inside nlohmann::json at -O2 (std::map header).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <set>
+
+#include "opt/executor.hpp"
+#include "opt/optimizer.hpp"
+#include "sim/error.hpp"
+
+namespace psos::opt {
+namespace {
+
+AlgorithmSpec algorithm(nlopt_algorithm a) {
+  AlgorithmSpec s;
+  s.name = nlopt_algorithm_to_string(a);
+  s.algorithm = a;
+  return s;
+}
+
+StopSpec stop(int max_evaluations, double x_tol = 1e-8) {
+  StopSpec s;
+  s.max_evaluations = max_evaluations;
+  s.x_tol = x_tol;
+  return s;
+}
+
+// min (u0-0.7)^2 + (u1-0.6)^2  s.t.  u0 + u1 <= 1: optimum (0.55, 0.45).
+bool constrained_quadratic(const std::vector<double>& u, double& f, std::vector<double>& g) {
+  f = (u[0] - 0.7) * (u[0] - 0.7) + (u[1] - 0.6) * (u[1] - 0.6);
+  g[0] = u[0] + u[1] - 1.0;
+  return true;
+}
+
+OptimizerProblem problem(std::vector<double> start, std::size_t m) {
+  OptimizerProblem p;
+  p.dimension = start.size();
+  p.start = std::move(start);
+  p.constraint_tolerance.assign(m, 1e-10);
+  return p;
+}
+
+TEST(Optimizer, CobylaSolvesAConstrainedQuadratic) {
+  std::vector<double> best;
+  double best_f = HUGE_VAL;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>& g) {
+    constrained_quadratic(u, f, g);
+    if (g[0] <= 1e-9 && f < best_f) {
+      best_f = f;
+      best = u;
+    }
+    return true;
+  };
+  const auto r = run_optimizer(algorithm(NLOPT_LN_COBYLA), stop(500), 1,
+                               problem({0.2, 0.2}, 1), fn);
+  EXPECT_EQ(r.algorithm, "LN_COBYLA");
+  EXPECT_GT(r.result, 0) << r.stop_reason;
+  EXPECT_LE(r.calls, 500);
+  EXPECT_NEAR(best[0], 0.55, 1e-6);
+  EXPECT_NEAR(best[1], 0.45, 1e-6);
+}
+
+TEST(Optimizer, UnconstrainedAlgorithmsAreWrappedInAuglag) {
+  EXPECT_FALSE(supports_inequality_constraints(NLOPT_LN_BOBYQA));
+  EXPECT_TRUE(supports_inequality_constraints(NLOPT_LN_COBYLA));
+  EXPECT_TRUE(supports_inequality_constraints(NLOPT_GN_ISRES));
+  EXPECT_EQ(describe_algorithm(algorithm(NLOPT_LN_BOBYQA), true), "AUGLAG(LN_BOBYQA)");
+  EXPECT_EQ(describe_algorithm(algorithm(NLOPT_LN_BOBYQA), false), "LN_BOBYQA");
+  std::vector<double> best;
+  double best_f = HUGE_VAL;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>& g) {
+    constrained_quadratic(u, f, g);
+    if (g[0] <= 1e-7 && f < best_f) {
+      best_f = f;
+      best = u;
+    }
+    return true;
+  };
+  const auto r = run_optimizer(algorithm(NLOPT_LN_BOBYQA), stop(3000), 1,
+                               problem({0.2, 0.2}, 1), fn);
+  EXPECT_EQ(r.algorithm, "AUGLAG(LN_BOBYQA)");
+  ASSERT_FALSE(best.empty());
+  EXPECT_NEAR(best[0], 0.55, 1e-4);
+  EXPECT_NEAR(best[1], 0.45, 1e-4);
+}
+
+TEST(Optimizer, MultiStartEscapesTheStartingBasin) {
+  // Two basins: a shallow one at 0.2 (start) and the global minimum at 0.8.
+  auto f1 = [](double u) {
+    return -0.5 * std::exp(-100 * (u - 0.2) * (u - 0.2)) - std::exp(-100 * (u - 0.8) * (u - 0.8));
+  };
+  double best_u = 0, best_f = HUGE_VAL;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>&) {
+    f = f1(u[0]);
+    if (f < best_f) {
+      best_f = f;
+      best_u = u[0];
+    }
+    return true;
+  };
+  AlgorithmSpec single = algorithm(NLOPT_LN_BOBYQA);
+  run_optimizer(single, stop(200), 3, problem({0.2}, 0), fn);
+  EXPECT_NEAR(best_u, 0.2, 0.05);  // a local method stays in its basin
+  best_f = HUGE_VAL;
+  AlgorithmSpec ms = single;
+  ms.name = "MS:LN_BOBYQA";
+  ms.multistart = true;
+  ms.starts = 8;
+  const auto r = run_optimizer(ms, stop(2000), 3, problem({0.2}, 0), fn);
+  EXPECT_EQ(r.starts_run, 8);
+  EXPECT_EQ(r.stop_reason, "ALL_STARTS_DONE");
+  EXPECT_NEAR(best_u, 0.8, 1e-5);
+}
+
+TEST(Optimizer, MultiStartPointsAreReproducible) {
+  const std::vector<double> first = {0.5, 0.5, 0.5};
+  EXPECT_EQ(multistart_point(9, 0, first), first);
+  const auto a = multistart_point(9, 3, first), b = multistart_point(9, 3, first);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, multistart_point(10, 3, first));
+  for (double v : a) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LT(v, 1.0);
+  }
+}
+
+TEST(Optimizer, GlobalAlgorithmsAreDeterministicGivenTheSeed) {
+  for (nlopt_algorithm a : {NLOPT_GN_ISRES, NLOPT_GN_CRS2_LM, NLOPT_GN_DIRECT_L}) {
+    auto trace = [&](std::uint64_t seed) {
+      std::vector<double> points;
+      const ProblemFunction fn = [&](const std::vector<double>& u, double& f,
+                                     std::vector<double>& g) {
+        std::vector<double> g1(1);
+        constrained_quadratic(u, f, g1);
+        if (!g.empty()) g[0] = g1[0];
+        points.insert(points.end(), u.begin(), u.end());
+        return true;
+      };
+      run_optimizer(algorithm(a), stop(150), seed, problem({0.2, 0.2}, a == NLOPT_GN_ISRES),
+                    fn);
+      return points;
+    };
+    EXPECT_EQ(trace(5), trace(5)) << nlopt_algorithm_to_string(a);
+  }
+}
+
+TEST(Optimizer, DirectFindsTheMinimumOfABoundedProblem) {
+  double best_f = HUGE_VAL;
+  std::vector<double> best;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>&) {
+    f = (u[0] - 0.3) * (u[0] - 0.3) + 2 * (u[1] - 0.9) * (u[1] - 0.9);
+    if (f < best_f) {
+      best_f = f;
+      best = u;
+    }
+    return true;
+  };
+  const auto r = run_optimizer(algorithm(NLOPT_GN_DIRECT_L), stop(400, 0), 1,
+                               problem({0.5, 0.5}, 0), fn);
+  EXPECT_EQ(r.calls, 400);
+  EXPECT_EQ(r.stop_reason, "MAXEVAL_REACHED");
+  EXPECT_NEAR(best[0], 0.3, 2e-3);
+  EXPECT_NEAR(best[1], 0.9, 2e-3);
+}
+
+TEST(Optimizer, StopsWhenTheFunctionSaysSo) {
+  int calls = 0;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>& g) {
+    if (calls == 7) return false;
+    ++calls;
+    return constrained_quadratic(u, f, g);
+  };
+  AlgorithmSpec ms = algorithm(NLOPT_LN_COBYLA);
+  ms.multistart = true;
+  ms.starts = 4;
+  const auto r = run_optimizer(ms, stop(500), 1, problem({0.2, 0.2}, 1), fn);
+  EXPECT_EQ(r.result, NLOPT_FORCED_STOP);
+  EXPECT_EQ(r.stop_reason, "FORCED_STOP");
+  EXPECT_EQ(calls, 7);
+  EXPECT_EQ(r.starts_run, 1);
+}
+
+TEST(Optimizer, ExceptionsPropagate) {
+  const ProblemFunction fn = [](const std::vector<double>&, double&, std::vector<double>&) -> bool {
+    throw InputError("bad config");
+  };
+  EXPECT_THROW(run_optimizer(algorithm(NLOPT_LN_COBYLA), stop(10), 1, problem({0.5}, 0), fn),
+               InputError);
+}
+
+TEST(Optimizer, MaxEvaluationsIsATotalOverStarts) {
+  int calls = 0;
+  const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>&) {
+    ++calls;
+    f = std::sin(20 * u[0]);
+    return true;
+  };
+  AlgorithmSpec ms = algorithm(NLOPT_LN_SBPLX);
+  ms.multistart = true;
+  ms.starts = 50;
+  const auto r = run_optimizer(ms, stop(120, 1e-12), 1, problem({0.5}, 0), fn);
+  EXPECT_EQ(calls, 120);
+  EXPECT_EQ(r.calls, 120);
+  EXPECT_EQ(r.stop_reason, "MAXEVAL_REACHED");
+}
+
+// ---- Executor ----
+
+CaseOutcome square_runner(const nlohmann::json& config) {
+  const double x = config.at("x").get<double>();
+  if (x < 0) return {false, "negative x", {}, false};
+  if (x == 13) throw std::runtime_error("unlucky");
+  double acc = 0;  // a little work so that threads interleave
+  for (int i = 0; i < 20000; ++i) acc += std::sin(x + i);
+  return {true, "", {{"square", x * x}, {"noise", acc}}, false};
+}
+
+std::vector<nlohmann::json> batch(int n) {
+  std::vector<nlohmann::json> configs;
+  for (int i = 0; i < n; ++i) configs.push_back({{"x", i % 7 == 3 ? -i : i}});
+  return configs;
+}
+
+TEST(Executor, OutcomesAreInOrderAndIndependentOfJobs) {
+  ThreadPoolExecutor one(square_runner, 1), four(square_runner, 4);
+  EXPECT_EQ(four.concurrency(), 4);
+  const auto configs = batch(40);
+  for (int round = 0; round < 3; ++round) {
+    const auto a = one.run(configs), b = four.run(configs);
+    ASSERT_EQ(a.size(), 40u);
+    ASSERT_EQ(b.size(), 40u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].ok, b[i].ok);
+      EXPECT_EQ(a[i].error, b[i].error);
+      EXPECT_EQ(a[i].metrics, b[i].metrics);  // bit-identical
+      const int x = configs[i]["x"].get<int>();
+      if (x < 0) {
+        EXPECT_FALSE(a[i].ok);
+        EXPECT_EQ(a[i].error, "negative x");
+      } else if (x == 13) {
+        EXPECT_FALSE(a[i].ok);
+        EXPECT_EQ(a[i].error, "unlucky");  // an exception becomes a failed case
+      } else {
+        EXPECT_TRUE(a[i].ok);
+        EXPECT_EQ(a[i].metrics.at("square"), x * x);
+      }
+    }
+  }
+  EXPECT_TRUE(four.run({}).empty());
+}
+
+TEST(Executor, InputErrorIsRethrownAfterTheBatch) {
+  std::atomic<int> ran{0};
+  ThreadPoolExecutor ex(
+      [&](const nlohmann::json& c) -> CaseOutcome {
+        ++ran;
+        if (c.at("x") == 5) throw InputError("case 5: bad value");
+        return {true, "", {}, false};
+      },
+      3);
+  try {
+    ex.run(batch(12));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "case 5: bad value");
+  }
+  EXPECT_EQ(ran.load(), 12);
+  EXPECT_EQ(ex.run(batch(3)).size(), 3u);  // still usable
+}
+
+TEST(Executor, CancelSkipsCasesNotStarted) {
+  std::atomic<bool> cancel{false};
+  std::atomic<int> ran{0};
+  ThreadPoolExecutor ex(
+      [&](const nlohmann::json&) -> CaseOutcome {
+        if (++ran == 3) cancel = true;
+        return {true, "", {}, false};
+      },
+      2);
+  const auto out = ex.run(batch(50), &cancel);
+  int skipped = 0;
+  for (const auto& o : out) skipped += o.skipped;
+  EXPECT_EQ(skipped + ran.load(), 50);
+  EXPECT_GE(skipped, 40);
+}
+
+}  // namespace
+}  // namespace psos::opt
