@@ -23,7 +23,7 @@ class CaseExecutor {
   virtual ~CaseExecutor() = default;
 
   /// Runs every config and returns one outcome per config, in the same order, whatever order they
-  /// ran in. Simulation failures are outcomes (ok=false). If `cancel` is given and becomes true,
+  /// ran in. One batch at a time (not re-entrant). Simulation failures are outcomes (ok=false). If `cancel` is given and becomes true,
   /// cases not yet started are not run and come back with `skipped` set. An InputError thrown by
   /// the runner is rethrown (the one of the lowest index) after the running cases have finished.
   virtual std::vector<CaseOutcome> run(const std::vector<nlohmann::json>& configs,

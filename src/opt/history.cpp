@@ -143,7 +143,7 @@ HistoryWriter::~HistoryWriter() {
 void HistoryWriter::append(const EvaluationRecord& record) {
   const std::string line = history_row(spec_, record);
   const bool ok = std::fwrite(line.data(), 1, line.size(), file_) == line.size() &&
-                  std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+                  std::fflush(file_) == 0 && ::fdatasync(::fileno(file_)) == 0;
   if (!ok) throw InputError(fmt::format("{}: write failed", path_.string()));
 }
 

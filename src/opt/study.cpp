@@ -302,7 +302,7 @@ class BestWriter {
     }
     j["load_cases"] = cases;
     write_file_atomic(dir_ / "best.json", j.dump(2) + "\n");
-    if (!best) return;
+    if (!best || !best->ok) return;  // no design that simulated: no config to reproduce
 
     // Configs: the base config with the design; one per load case if there are several.
     const json base = apply_design(spec_.variants.front().config, spec_.design, best->design);
@@ -388,6 +388,8 @@ int optimize_impl(const StudyOptions& options, const CaseRunner& runner) {
   // The best files are rewritten on improvement at most once a second (history.csv has every
   // evaluation anyway); the final write at the end or on interrupt is always done.
   std::optional<std::chrono::steady_clock::time_point> last_best_write;
+  bool best_dirty = false;       // improved since the last write
+  bool resume_refused = false;   // a refused resume leaves the earlier files as they were
   auto progress_extra = [&] {
     if (!best || !best->ok) return std::string(", no successful evaluation yet");
     return fmt::format(", best {} ({})", format_double(best->objective),
@@ -401,13 +403,15 @@ int optimize_impl(const StudyOptions& options, const CaseRunner& runner) {
     const std::size_t index = static_cast<std::size_t>(count);
     if (index < replay.size()) {
       record = replay[index];
-      if (record.design != x)
+      if (record.design != x) {
+        resume_refused = true;
         throw InputError(fmt::format(
             "{}: evaluation {}: the optimizer now asks for design {} where the history has {}: "
             "the spec, its --set overrides or the NLopt version changed, so the study cannot be "
             "resumed (run it in a new output folder)",
             history_path.string(), record.evaluation, format_design(x),
             format_design(record.design)));
+      }
     } else {
       if (index == replay.size() && !replay.empty()) {
         progress.message(fmt::format("optimize: resumed after {} recorded evaluations",
@@ -423,12 +427,13 @@ int optimize_impl(const StudyOptions& options, const CaseRunner& runner) {
     if (!best || is_better(record, *best)) {
       best = record;
       best_from_replay = index < replay.size();
-      const auto now = std::chrono::steady_clock::now();
-      if (!best_from_replay &&
-          (!last_best_write || now - *last_best_write >= std::chrono::seconds(1))) {
-        best_writer.write(&*best, count, "RUNNING");
-        last_best_write = now;
-      }
+      best_dirty = !best_from_replay;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (best_dirty && (!last_best_write || now - *last_best_write >= std::chrono::seconds(1))) {
+      best_writer.write(&*best, count, "RUNNING");
+      last_best_write = now;
+      best_dirty = false;
     }
     if (index >= replay.size()) progress.update(count, max_evaluations, fresh, progress_extra());
     return true;
@@ -443,8 +448,10 @@ int optimize_impl(const StudyOptions& options, const CaseRunner& runner) {
   try {
     result = run_optimizer(spec.algorithm, spec.stop, spec.seed, problem, fn);
   } catch (const InputError&) {
-    if (best && best_from_replay) restore_metrics(*best, previous_best, spec);
-    best_writer.write(best ? &*best : nullptr, count, "ERROR");
+    if (!resume_refused) {
+      if (best && best_from_replay) restore_metrics(*best, previous_best, spec);
+      best_writer.write(best ? &*best : nullptr, count, "ERROR");
+    }
     throw;
   }
   if (best && best_from_replay) restore_metrics(*best, previous_best, spec);

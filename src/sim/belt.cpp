@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
 
 #include "sim/element_law.hpp"
 
@@ -30,7 +33,8 @@ Vec2 unit(const Vec2& v) {
 }
 
 Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
-                          const BeltVector& u) {
+                          const BeltVector& u, const std::array<Vec2, 4>* n_ref,
+                          const Geometry* start = nullptr) {
   const std::array<Vec2, 4> base = {p_VC[0], p_VC[1], belt.a2_m, p_VC[2]};
   const std::array<double, 4> offset = {belt.c_length_m[0] - u[kDc1],
                                         belt.c_length_m[1] - u[kDc2], belt.a2_length_m + u[kDa2],
@@ -43,17 +47,24 @@ Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_V
   };
   auto direction = [&](int k, const Vec2& at, const Vec2& prev, const Vec2& next,
                        const Vec2& old) -> Vec2 {
+    const Vec2 side = n_ref ? (*n_ref)[k] : old;
     const Vec2 sum = unit(prev - at) + unit(next - at);
-    if (sum.norm() > 1e-9) return kSide[k] * unit(sum);
-    // Straight belt through the node: the element stands perpendicular to it.
+    const Vec2 bisector = kSide[k] * unit(sum);
+    if (sum.norm() > 1e-9 && bisector.dot(side) > 0) return bisector;
+    // Straight belt through the node, or a belt that would bend away from the body there
+    // (lift-off): the element stands perpendicular to the chord, on the body's side.
     Vec2 p = perp(unit(next - prev));
-    return p.dot(old) >= 0 ? p : Vec2(-p);
+    return p.dot(side) >= 0 ? p : Vec2(-p);
   };
   // Start: directions from the base points themselves, then Gauss-Seidel sweeps to the fixed
   // point where each direction bisects the belt at its own node.
   for (int k = 0; k < 4; ++k) {
-    auto [prev, next] = neighbours(k, base);
-    g.n[k] = direction(k, base[k], prev, next, Vec2(kSide[k] < 0 ? 1 : 0, kSide[k] < 0 ? 0 : 1));
+    if (start) {
+      g.n[k] = start->n[k];  // warm start from a nearby solution
+    } else {
+      auto [prev, next] = neighbours(k, base);
+      g.n[k] = direction(k, base[k], prev, next, Vec2(kSide[k] < 0 ? 1 : 0, kSide[k] < 0 ? 0 : 1));
+    }
     g.node[k] = base[k] + offset[k] * g.n[k];
   }
   for (int it = 0; it < 200; ++it) {
@@ -65,7 +76,7 @@ Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_V
       change = std::max(change, (node - g.node[k]).norm());
       g.node[k] = node;
     }
-    if (change < 1e-14) break;
+    if (change < 1e-13) break;
   }
   // Lengths, angles between belt and element, wrap angles.
   g.len[0] = (g.node[0] - belt.a1_m).norm() - u[kDa1];
@@ -86,11 +97,17 @@ Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_V
 // Indices of the node unknowns that move nodes: dc1, dc2, da2, dc3 (in node order).
 constexpr std::array<int, 4> kNodeUnknown = {kDc1, kDc2, kDa2, kDc3};
 
+// Size of the forces in a residual vector, for relative tolerances.
+double force_scale(const BeltVector& r) { return r.cwiseAbs().maxCoeff(); }
+
 }  // namespace
 
-BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC) {
-  const Geometry g = compute_geometry(belt, p_VC, BeltVector::Zero());
+BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
+                 const std::array<double, 3>& theta_C) {
+  const Geometry g = compute_geometry(belt, p_VC, BeltVector::Zero(), nullptr);
   BeltFit fit;
+  fit.n_ref_local = {rotate(-theta_C[0], g.n[0]), rotate(-theta_C[1], g.n[1]), g.n[2],
+                     rotate(-theta_C[2], g.n[3])};
   double total = 0;
   for (double l : g.len) total += l;
   for (int j = 0; j < 5; ++j) fit.length_m[j] = g.len[j] * (1.0 + belt.slack_m / total);
@@ -99,18 +116,22 @@ BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC) {
 
 BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHistory& history,
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
-                        const BeltVector& u) {
+                        const std::array<double, 3>& theta_C, const BeltVector& u) {
   BeltSolution sol;
+  const std::array<Vec2, 4> n_ref = {rotate(theta_C[0], fit.n_ref_local[0]),
+                                     rotate(theta_C[1], fit.n_ref_local[1]), fit.n_ref_local[2],
+                                     rotate(theta_C[2], fit.n_ref_local[3])};
   // Position stage: geometry, and its sensitivities to the node unknowns and to the motion of
   // the torso points (central differences of the exact geometry).
-  const Geometry g = compute_geometry(belt, p_VC, u);
+  const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
   Eigen::Matrix<double, 5, 4> dlen_du;
   const double h_u = 1e-7;
   for (int c = 0; c < 4; ++c) {
     BeltVector up = u, um = u;
     up[kNodeUnknown[c]] += h_u;
     um[kNodeUnknown[c]] -= h_u;
-    const Geometry gp = compute_geometry(belt, p_VC, up), gm = compute_geometry(belt, p_VC, um);
+    const Geometry gp = compute_geometry(belt, p_VC, up, &n_ref, &g),
+                   gm = compute_geometry(belt, p_VC, um, &n_ref, &g);
     for (int j = 0; j < 5; ++j) dlen_du(j, c) = (gp.len[j] - gm.len[j]) / (2 * h_u);
   }
   std::array<double, 5> len_rate0{};
@@ -121,7 +142,8 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       cp[i] = p_VC[i] + h_t * v_VC[i];
       cm[i] = p_VC[i] - h_t * v_VC[i];
     }
-    const Geometry gp = compute_geometry(belt, cp, u), gm = compute_geometry(belt, cm, u);
+    const Geometry gp = compute_geometry(belt, cp, u, &n_ref, &g),
+                   gm = compute_geometry(belt, cm, u, &n_ref, &g);
     for (int j = 0; j < 5; ++j) len_rate0[j] = (gp.len[j] - gm.len[j]) / (2 * h_t);
   }
   const std::array<double, 5> rest = {fit.length_m[0] + u[kG12],
@@ -134,98 +156,158 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   const std::array<double, 3> da = {u[kDa1], u[kDa2], u[kDa3]};
   const std::array<double, 3> dc = {u[kDc1], u[kDc2], u[kDc3]};
 
-  // Velocity and force stage as a function of the unknown rates x = u'.
+  // Elastic parts depend on the position state only: evaluated once per solve.
+  std::array<double, 5> el_b{};
+  std::array<double, 3> el_a{}, el_c{};
+  for (int j = 0; j < 5; ++j)
+    if (strain[j] > 0)
+      el_b[j] = elastic_force(belt.webbing[j], strain[j],
+                              std::max(history.strain_max[j], strain[j]));
+  for (int i = 0; i < 3; ++i) {
+    el_a[i] = elastic_force(belt.anchor[i], da[i], std::max(history.anchor_max[i], da[i]));
+    // Body elements only push: no elastic force in extension.
+    el_c[i] = dc[i] > 0 ? elastic_force(belt.body[i], dc[i], std::max(history.body_max[i], dc[i]))
+                        : 0.0;
+  }
+
+  // Velocity stage: element rates are affine in the unknown rates x = u':
+  // strain_rate = s0 + S x (geometry), anchor and body deflection rates are entries of x.
+  Eigen::Matrix<double, 5, kBeltUnknowns> S = Eigen::Matrix<double, 5, kBeltUnknowns>::Zero();
+  std::array<double, 5> s0{};
+  for (int j = 0; j < 5; ++j) {
+    const double inv = 1.0 / rest[j], lr = g.len[j] / (rest[j] * rest[j]);
+    s0[j] = len_rate0[j] * inv;
+    for (int c = 0; c < 4; ++c) S(j, kNodeUnknown[c]) = dlen_du(j, c) * inv;
+    // Gliding changes the rest lengths: webbing passing B(k+1) enters segment k, leaves k+1.
+    if (j < 4) S(j, kG12 + j) -= lr;
+    if (j > 0) S(j, kG12 + j - 1) += lr;
+  }
+  S(0, kDa1) -= 1.0 / rest[0];
+  S(4, kDa3) -= 1.0 / rest[4];
+
+  // Force stage: forces and their derivatives with respect to x.
   struct Forces {
     std::array<double, 3> a, c;
     std::array<double, 5> b, strain_rate;
+    Eigen::Matrix<double, 11, kBeltUnknowns> d;  // rows: a1..a3, c1..c3, b1..b5
   };
-  auto forces = [&](const BeltVector& x) {
+  auto forces = [&](const BeltVector& x, bool with_derivative) {
     Forces f;
-    std::array<double, 5> len_rate{};
+    if (with_derivative) f.d.setZero();
+    // Each law: a physical part (elastic + viscous), clipped where the element cannot carry
+    // it, plus the regularising damping eta, which is never clipped while the element is in
+    // touch, so that equations (1) always determine the rates (docs/model.md, belt).
     for (int j = 0; j < 5; ++j) {
-      len_rate[j] = len_rate0[j];
-      for (int c = 0; c < 4; ++c) len_rate[j] += dlen_du(j, c) * x[kNodeUnknown[c]];
+      const ElementLaw& law = belt.webbing[j];
+      const double v = s0[j] + S.row(j).dot(x);
+      f.strain_rate[j] = v;
+      f.b[j] = 0.0;
+      if (strain[j] <= 0) continue;  // slack: no force at all
+      // Webbing carries tension only; in the permanent set of its unloading branch it is loose.
+      const double phys = el_b[j] + rate_force(law, v);
+      const bool taut = el_b[j] > 0 && phys > 0;
+      f.b[j] = (taut ? phys : 0.0) + law.regularization_damping * v;
+      if (with_derivative)
+        f.d.row(6 + j) =
+            ((taut ? rate_force_slope(law, v) : 0.0) + law.regularization_damping) * S.row(j);
     }
-    len_rate[0] -= x[kDa1];
-    len_rate[4] -= x[kDa3];
-    const std::array<double, 5> rest_rate = {x[kG12], -x[kG12] + x[kG23], -x[kG23] + x[kG34],
-                                             -x[kG34] + x[kG45], -x[kG45]};
-    for (int j = 0; j < 5; ++j) {
-      f.strain_rate[j] = len_rate[j] / rest[j] - g.len[j] * rest_rate[j] / (rest[j] * rest[j]);
-      // Webbing carries tension only; a slack segment carries nothing.
-      if (strain[j] > 0) {
-        const ElementLaw& law = belt.webbing[j];
-        f.b[j] = std::max(0.0, elastic_force(law, strain[j], std::max(history.strain_max[j],
-                                                                       strain[j])) +
-                                   rate_force(law, f.strain_rate[j]));
-      } else {
-        f.b[j] = 0.0;
-      }
-    }
-    const std::array<double, 3> da_rate = {x[kDa1], x[kDa2], x[kDa3]};
-    const std::array<double, 3> dc_rate = {x[kDc1], x[kDc2], x[kDc3]};
     for (int i = 0; i < 3; ++i) {
       const ElementLaw& al = belt.anchor[i];
-      f.a[i] = elastic_force(al, da[i], std::max(history.anchor_max[i], da[i])) +
-               rate_force(al, da_rate[i]);
-      // Body elements only push: no elastic force in extension, total clipped at zero.
       const ElementLaw& bl = belt.body[i];
-      const double el = dc[i] > 0 ? elastic_force(bl, dc[i], std::max(history.body_max[i], dc[i]))
-                                  : 0.0;
-      f.c[i] = std::max(0.0, el + rate_force(bl, dc_rate[i]));
+      const double ra = x[kDa1 + i], rc = x[kDc1 + i];
+      f.a[i] = el_a[i] + rate_force(al, ra) + al.regularization_damping * ra;
+      // Body elements only push: the physical part is clipped at zero.
+      const double phys = el_c[i] + rate_force(bl, rc);
+      f.c[i] = std::max(0.0, phys) + bl.regularization_damping * rc;
+      if (with_derivative) {
+        f.d(i, kDa1 + i) = rate_force_slope(al, ra) + al.regularization_damping;
+        f.d(3 + i, kDc1 + i) = (phys > 0 ? rate_force_slope(bl, rc) : 0.0) + bl.regularization_damping;
+      }
     }
     return f;
   };
-  auto equilibrium = [&](const Forces& f) {
-    return std::array<double, 6>{
-        f.a[0] - f.b[0],
-        f.c[0] - (f.b[0] * g.cos_alpha[0] + f.b[1] * g.cos_alpha[1]),
-        f.c[1] - (f.b[1] * g.cos_alpha[2] + f.b[2] * g.cos_alpha[3]),
-        f.a[1] - (f.b[2] * g.cos_alpha[4] + f.b[3] * g.cos_alpha[5]),
-        f.c[2] - (f.b[3] * g.cos_alpha[6] + f.b[4] * g.cos_alpha[7]),
-        f.a[2] - f.b[4]};
+  auto force_level = [](const Forces& f) {
+    double m = 0;
+    for (double v : f.b) m = std::max(m, std::abs(v));
+    for (double v : f.c) m = std::max(m, std::abs(v));
+    return m;
   };
+  // Equations (1): equilibrium along the elements at B1..B6, then the gliding points.
   std::array<double, 4> capstan{};
   for (int k = 0; k < 4; ++k) capstan[k] = std::exp(belt.friction[k] * g.wrap[k]);
   const double stick_scale = 1e5;  // N per (m/s): weights the stick rows like force rows
-  auto residual = [&](const BeltVector& x, const std::array<GlideMode, 4>& mode) {
-    const Forces f = forces(x);
-    const auto eq = equilibrium(f);
+  // Coefficients of the equilibrium rows: residual_i = sum_e C(i, e) F_e over the 11 forces.
+  Eigen::Matrix<double, 6, 11> C = Eigen::Matrix<double, 6, 11>::Zero();
+  C(0, 0) = 1; C(0, 6) = -1;                                                  // a1 = b1
+  C(1, 3) = 1; C(1, 6) = -g.cos_alpha[0]; C(1, 7) = -g.cos_alpha[1];           // c1
+  C(2, 4) = 1; C(2, 7) = -g.cos_alpha[2]; C(2, 8) = -g.cos_alpha[3];           // c2
+  C(3, 1) = 1; C(3, 8) = -g.cos_alpha[4]; C(3, 9) = -g.cos_alpha[5];           // a2
+  C(4, 5) = 1; C(4, 9) = -g.cos_alpha[6]; C(4, 10) = -g.cos_alpha[7];          // c3
+  C(5, 2) = 1; C(5, 10) = -1;                                                 // a3 = b5
+  auto force_vector = [](const Forces& f) {
+    Eigen::Matrix<double, 11, 1> v;
+    v << f.a[0], f.a[1], f.a[2], f.c[0], f.c[1], f.c[2], f.b[0], f.b[1], f.b[2], f.b[3], f.b[4];
+    return v;
+  };
+  using JacobianMatrix = Eigen::Matrix<double, kBeltUnknowns, kBeltUnknowns>;
+  auto residual = [&](const BeltVector& x, const std::array<GlideMode, 4>& mode,
+                      JacobianMatrix* J) {
+    const Forces f = forces(x, J != nullptr);
     BeltVector r;
-    for (int i = 0; i < 6; ++i) r[i] = eq[i];
+    r.head<6>() = C * force_vector(f);
+    if (J) J->topRows<6>() = C * f.d;
     for (int k = 0; k < 4; ++k) {
+      const int row = 6 + k;
       switch (mode[k]) {
-        case GlideMode::kStick: r[6 + k] = stick_scale * x[kG12 + k]; break;
-        case GlideMode::kSlipForward: r[6 + k] = f.b[k] - capstan[k] * f.b[k + 1]; break;
-        case GlideMode::kSlipBackward: r[6 + k] = f.b[k + 1] - capstan[k] * f.b[k]; break;
+        case GlideMode::kStick:
+          r[row] = stick_scale * x[kG12 + k];
+          if (J) {
+            J->row(row).setZero();
+            (*J)(row, kG12 + k) = stick_scale;
+          }
+          break;
+        case GlideMode::kSlipForward:  // webbing moves towards b(k): F_b(k) = F_b(k+1) e^(mu theta)
+          r[row] = f.b[k] - capstan[k] * f.b[k + 1];
+          if (J) J->row(row) = f.d.row(6 + k) - capstan[k] * f.d.row(7 + k);
+          break;
+        case GlideMode::kSlipBackward:
+          r[row] = f.b[k + 1] - capstan[k] * f.b[k];
+          if (J) J->row(row) = f.d.row(7 + k) - capstan[k] * f.d.row(6 + k);
+          break;
       }
     }
     return r;
   };
 
-  // Damped Newton on x for one stick/slip mode; returns the final residual norm.
+  // Newton iteration with a minimum-norm step (rank-deficient rows leave their unknowns at the
+  // start value, zero rate) and a backtracking line search.
   auto newton = [&](BeltVector& x, const std::array<GlideMode, 4>& mode) {
-    BeltVector r = residual(x, mode);
+    JacobianMatrix J;
+    BeltVector r = residual(x, mode, &J);
     double rn = r.squaredNorm();
     for (int it = 0; it < 40; ++it) {
-      const double scale = 10.0 + r.cwiseAbs().maxCoeff();
-      if (r.cwiseAbs().maxCoeff() < 1e-9 * scale) break;
-      Eigen::Matrix<double, kBeltUnknowns, kBeltUnknowns> J;
-      for (int c = 0; c < kBeltUnknowns; ++c) {
-        const double h = 1e-6 * (1.0 + std::abs(x[c]));
-        BeltVector xp = x;
-        xp[c] += h;
-        J.col(c) = (residual(xp, mode) - r) / h;
+      if (r.cwiseAbs().maxCoeff() < 1e-9 * (10.0 + force_scale(r))) break;
+      // LU first; the minimum-norm least-squares step where J is (nearly) singular.
+      // A step of rates above 1 km/s comes from a nearly singular J (forces clipped at zero make
+      // rows insensitive): then the minimum-norm step leaves those unknowns alone.
+      BeltVector step = -J.partialPivLu().solve(r);
+      if (!step.allFinite() || step.cwiseAbs().maxCoeff() > 1e3 ||
+          (J * step + r).cwiseAbs().maxCoeff() > 1e-9 * (10.0 + force_scale(r))) {
+        Eigen::CompleteOrthogonalDecomposition<JacobianMatrix> cod;
+        cod.setThreshold(1e-9);
+        cod.compute(J);
+        step = -cod.solve(r);
       }
-      const BeltVector step = -J.completeOrthogonalDecomposition().solve(r);
       double alpha = 1.0;
       bool accepted = false;
       for (int ls = 0; ls < 30; ++ls) {
         const BeltVector xn = x + alpha * step;
-        const BeltVector rnew = residual(xn, mode);
+        JacobianMatrix Jn;
+        const BeltVector rnew = residual(xn, mode, &Jn);
         if (rnew.squaredNorm() < rn * (1 - 1e-4 * alpha) || rnew.squaredNorm() == 0) {
           x = xn;
           r = rnew;
+          J = Jn;
           rn = r.squaredNorm();
           accepted = true;
           break;
@@ -236,6 +318,35 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     }
     return r;
   };
+  // A mode is consistent if its equations hold and its glide rates and force ratios agree with it.
+  auto consistent = [&](const BeltVector& x, const BeltVector& r,
+                        const std::array<GlideMode, 4>& mode, std::array<GlideMode, 4>* next) {
+    const Forces f = forces(x, false);
+    bool ok = true;
+    for (int k = 0; k < 4; ++k) {
+      // Dead zones keep the switching from chattering on round-off: a force ratio must leave the
+      // capstan range by more than 10 mN to start slip, a slipping point must move backwards by
+      // more than 1 micrometre per second to stick.
+      const double fin = f.b[k], fout = f.b[k + 1], tol = 1e-2 + 1e-9 * (fin + fout);
+      const double v = x[kG12 + k], v_tol = 1e-6;
+      GlideMode m = mode[k];
+      if (mode[k] == GlideMode::kStick) {
+        if (fin > capstan[k] * fout + tol) m = GlideMode::kSlipForward;
+        else if (fout > capstan[k] * fin + tol) m = GlideMode::kSlipBackward;
+      } else if (mode[k] == GlideMode::kSlipForward && v < -v_tol) {
+        m = GlideMode::kStick;
+      } else if (mode[k] == GlideMode::kSlipBackward && v > v_tol) {
+        m = GlideMode::kStick;
+      }
+      if (m != mode[k]) ok = false;
+      if (next) (*next)[k] = m;
+    }
+    // The modes are what must agree; the residual of the final solve is reported, not tested
+    // here (Newton can stall a few millinewtons short at the kinks of clipped laws).
+    (void)r;
+    (void)force_level;
+    return ok;
+  };
 
   // Active set of the gliding points: start from stick everywhere, switch points whose force
   // ratio leaves the capstan range to slip, and slipping points whose rate reverses to stick.
@@ -243,29 +354,55 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   mode.fill(GlideMode::kStick);
   BeltVector x = BeltVector::Zero(), r;
   bool settled = false;
-  for (int pass = 0; pass < 12 && !settled; ++pass) {
+  for (int pass = 0; pass < 8 && !settled; ++pass) {
     x.setZero();
     r = newton(x, mode);
-    const Forces f = forces(x);
-    settled = true;
-    for (int k = 0; k < 4; ++k) {
-      const double fin = f.b[k], fout = f.b[k + 1], tol = 1e-9 * (1 + fin + fout);
-      GlideMode next = mode[k];
-      if (mode[k] == GlideMode::kStick) {
-        if (fin > capstan[k] * fout + tol) next = GlideMode::kSlipForward;
-        else if (fout > capstan[k] * fin + tol) next = GlideMode::kSlipBackward;
-      } else if (mode[k] == GlideMode::kSlipForward && x[kG12 + k] < 0) {
-        next = GlideMode::kStick;
-      } else if (mode[k] == GlideMode::kSlipBackward && x[kG12 + k] > 0) {
-        next = GlideMode::kStick;
+    std::array<GlideMode, 4> next;
+    settled = consistent(x, r, mode, &next);
+    if (std::getenv("PSOS_BELT_DEBUG2")) {
+      const Forces fd = forces(x, false);
+      std::fprintf(stderr, "pass %d settled %d res %.3g modes %d %d %d %d -> %d %d %d %d Fb %.3g %.3g %.3g %.3g %.3g g' %.3g %.3g %.3g %.3g\n", pass, settled, r.cwiseAbs().maxCoeff(),
+        (int)mode[0], (int)mode[1], (int)mode[2], (int)mode[3], (int)next[0], (int)next[1], (int)next[2], (int)next[3],
+        fd.b[0], fd.b[1], fd.b[2], fd.b[3], fd.b[4], x[6], x[7], x[8], x[9]);
+    }
+    if (!settled) mode = next;
+  }
+  // Rarely the iteration cycles (for instance when clipped forces make rows insensitive): then
+  // all 81 combinations are tried and the consistent one with the smallest residual is taken.
+  if (!settled) {
+    double best = std::numeric_limits<double>::infinity();
+    std::array<GlideMode, 4> best_mode = mode;
+    BeltVector best_x = x, best_r = r;
+    for (int combo = 0; combo < 81; ++combo) {
+      std::array<GlideMode, 4> m;
+      for (int k = 0, c = combo; k < 4; ++k, c /= 3)
+        m[k] = static_cast<GlideMode>(c % 3 - 1);
+      BeltVector xc = BeltVector::Zero();
+      const BeltVector rc = newton(xc, m);
+      const bool ok = consistent(xc, rc, m, nullptr);
+      const double score = rc.cwiseAbs().maxCoeff() + (ok ? 0.0 : 1e12);
+      if (score < best) {
+        best = score;
+        best_mode = m;
+        best_x = xc;
+        best_r = rc;
+        settled = ok;
       }
-      if (next != mode[k]) settled = false;
-      mode[k] = next;
+    }
+    mode = best_mode;
+    x = best_x;
+    r = best_r;
+    if (std::getenv("PSOS_BELT_DEBUG")) {
+      const Forces fd = forces(x, false);
+      std::fprintf(stderr, "belt unsettled: settled=%d res=%.3g modes %d %d %d %d\n  Fb %.4g %.4g %.4g %.4g %.4g el_b %.4g %.4g %.4g %.4g %.4g strain %.4g %.4g %.4g %.4g %.4g\n  x %.4g %.4g %.4g %.4g %.4g %.4g g' %.4g %.4g %.4g %.4g\n",
+        settled, best, (int)mode[0], (int)mode[1], (int)mode[2], (int)mode[3], fd.b[0], fd.b[1], fd.b[2], fd.b[3], fd.b[4],
+        el_b[0], el_b[1], el_b[2], el_b[3], el_b[4], strain[0], strain[1], strain[2], strain[3], strain[4],
+        x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]);
     }
   }
 
   // Outputs.
-  const Forces f = forces(x);
+  const Forces f = forces(x, false);
   sol.u_dot = x;
   sol.F_a = f.a;
   sol.F_c = f.c;

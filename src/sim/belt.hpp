@@ -34,6 +34,9 @@ struct BeltHistory {
 /// Unstretched lengths of b1..b5 at zero gliding, fixed when the belt is fitted at t = 0.
 struct BeltFit {
   std::array<double, 5> length_m{};
+  /// Outward element directions at the fit (c1, c2, a2, c3): in the segment frame of C1, C2, C3,
+  /// in the vehicle frame for the buckle. They tell the body side of each node (lift-off).
+  std::array<Vec2, 4> n_ref_local;
 };
 
 enum class GlideMode : int { kStick = 0, kSlipForward = 1, kSlipBackward = -1 };
@@ -53,13 +56,15 @@ struct BeltSolution {
 
 /// Fits the belt at t = 0: unstretched lengths equal the geometric lengths at u = 0, plus the
 /// configured slack distributed in proportion to the segment lengths.
-BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC);
+/// `theta_C` are the angles of the segments that carry C1..C3.
+BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
+                 const std::array<double, 3>& theta_C);
 
 /// Solves equations (1) for u' given the torso points C1..C3 (positions and velocities), the
 /// belt state u and the history.
 BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHistory& history,
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
-                        const BeltVector& u);
+                        const std::array<double, 3>& theta_C, const BeltVector& u);
 
 /// Updates the history after an accepted step.
 void update_belt_history(const BeltSolution& s, const BeltVector& u, BeltHistory& history);

@@ -113,12 +113,14 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   const BeltVector u = y.segment<kBeltUnknowns>(kIdxBelt);
   if (setup.belt_active) {
     std::array<Vec2, 3> v_VC;
+    std::array<double, 3> theta_C;
     for (int i = 0; i < 3; ++i) {
       const int seg = model.belt.c_segment[i];
       ev.p_VC[i] = kin.point(seg, model.belt.c_m[i]);
       v_VC[i] = kin.velocity(seg, ev.p_VC[i]);
+      theta_C[i] = kin.theta[seg];
     }
-    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, ev.p_VC, v_VC, u);
+    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, ev.p_VC, v_VC, theta_C, u);
     for (int i = 0; i < 3; ++i) {
       ev.F_VC[i] = -ev.belt.F_c[i] * ev.belt.n_c[i];
       add_point_force(kin, model.belt.c_segment[i], ev.p_VC[i], ev.F_VC[i], Q);

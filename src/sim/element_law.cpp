@@ -36,7 +36,7 @@ double elastic_force(const ElementLaw& law, double d, double d_max) {
 }
 
 double rate_force(const ElementLaw& law, double v) {
-  double f = law.regularization_damping * v;
+  double f = 0;
   const double a = std::abs(v), s = v < 0 ? -1.0 : 1.0;
   double p = 1;
   for (double c : law.poly_c) {
@@ -47,7 +47,7 @@ double rate_force(const ElementLaw& law, double v) {
 }
 
 double rate_force_slope(const ElementLaw& law, double v) {
-  double g = law.regularization_damping;
+  double g = 0;
   const double a = std::abs(v);
   double p = 1;
   int j = 1;

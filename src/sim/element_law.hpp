@@ -11,7 +11,7 @@ namespace psos {
 /// the loading table's last point, is scaled in both axes so that it starts at (d_max, L(d_max)).
 double elastic_force(const ElementLaw& law, double d, double d_max);
 
-/// Rate part: sum c_j |d'|^j sign(d') + eta d'.
+/// Physical rate part: sum c_j |d'|^j sign(d') (without the regularising damping).
 double rate_force(const ElementLaw& law, double d_rate);
 /// d(rate_force)/d(d').
 double rate_force_slope(const ElementLaw& law, double d_rate);

@@ -187,7 +187,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       StateVector yo = Eigen::Map<StateVector>(N_VGetArrayPointer(tmp));
       N_VDestroy(tmp);
       evaluate(model, setup, history, to, yo, ev, yd);
-      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      stats.record(ev);
       if (output) output(to, yo, ev);
       ++next_out;
     }
@@ -210,7 +210,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       // Accepted step: update the history from the state at its end, then the outputs.
       Eigen::Map<StateVector> ym(N_VGetArrayPointer(cv.y()));
       evaluate(model, setup, history, t, ym, ev, yd);
-      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      stats.record(ev);
       if (!ev.belt.converged) ++stats.belt_unconverged;
       update_history(ev, ym, history);
       emit_until(t);
@@ -242,14 +242,14 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
     // interval is a multiple of the step).
     while (next_out < touts.size() && touts[next_out] <= t + 0.5 * h) {
       rhs(t, y, k1);
-      stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+      stats.record(ev);
       if (output) output(touts[next_out], y, ev);
       ++next_out;
     }
     if (i == n) break;
     rhs(t, y, k1);
     update_history(ev, y, history);
-    stats.belt_residual_max_N = std::max(stats.belt_residual_max_N, ev.belt.residual_max_N);
+    stats.record(ev);
     if (!ev.belt.converged) ++stats.belt_unconverged;
     rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
     rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);

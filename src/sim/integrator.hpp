@@ -13,7 +13,16 @@ struct IntegrationStats {
   long steps = 0;
   long rhs_evaluations = 0;
   double belt_residual_max_N = 0;
-  long belt_unconverged = 0;  // evaluations whose stick/slip iteration did not settle
+  double belt_residual_max_time_s = 0;
+  long belt_unconverged = 0;
+
+  /// Records the belt residual of an evaluation at an accepted step or output time.
+  void record(const Evaluation& ev) {
+    if (ev.belt.residual_max_N > belt_residual_max_N) {
+      belt_residual_max_N = ev.belt.residual_max_N;
+      belt_residual_max_time_s = ev.t;
+    }
+  }  // evaluations whose stick/slip iteration did not settle
 };
 
 /// Called at every output time with the state and the evaluation there.

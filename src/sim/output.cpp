@@ -13,6 +13,7 @@ nlohmann::json summary_json(const SimulationResult& r, const nlohmann::json& res
   for (const auto& [k, v] : r.metrics) s["metrics"][k] = v;
   const Diagnostics& d = r.diagnostics;
   s["diagnostics"] = {{"belt_residual_max_N", d.belt_residual_max_N},
+                      {"belt_residual_max_time_s", d.belt_residual_max_time_s},
                       {"steps", d.steps},
                       {"rhs_evaluations", d.rhs_evaluations},
                       {"settle_steps", d.settle_steps},

@@ -161,6 +161,7 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
 
   Diagnostics& d = res.diagnostics;
   d.belt_residual_max_N = stats.belt_residual_max_N;
+  d.belt_residual_max_time_s = stats.belt_residual_max_time_s;
   d.steps = stats.steps;
   d.rhs_evaluations = stats.rhs_evaluations;
   d.belt_unconverged = stats.belt_unconverged;
@@ -221,8 +222,12 @@ SimulationResult simulate(const Model& model) {
     Kinematics kin;
     forward_kinematics(model, y.segment<kNumDof>(kIdxQ), VecN::Zero(), kin);
     std::array<Vec2, 3> p_VC;
-    for (int i = 0; i < 3; ++i) p_VC[i] = kin.point(model.belt.c_segment[i], model.belt.c_m[i]);
-    setup.belt_fit = fit_belt(model.belt, p_VC);
+    std::array<double, 3> theta_C;
+    for (int i = 0; i < 3; ++i) {
+      p_VC[i] = kin.point(model.belt.c_segment[i], model.belt.c_m[i]);
+      theta_C[i] = kin.theta[model.belt.c_segment[i]];
+    }
+    setup.belt_fit = fit_belt(model.belt, p_VC, theta_C);
   }
   SimulationResult res = run_crash(model, setup, history, y);
   res.diagnostics.settle_steps = settle_steps;

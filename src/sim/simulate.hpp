@@ -21,6 +21,7 @@ struct TimeSeries {
 
 struct Diagnostics {
   double belt_residual_max_N = 0;
+  double belt_residual_max_time_s = 0;
   long steps = 0;
   long rhs_evaluations = 0;
   long settle_steps = 0;
