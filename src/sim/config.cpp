@@ -429,6 +429,12 @@ ElementLaw read_element_law(Node n, bool strain_axis, double regularization_time
   return law;
 }
 
+// True if /belt/elements/<element> names the law `lname`.
+bool elements_json_uses(Node& belt_node, const std::string& element, const std::string& lname) {
+  const json& e = belt_node.raw("elements");
+  return e.contains(element) && e[element].is_string() && e[element].get<std::string>() == lname;
+}
+
 void read_belt(Node n, Model& m) {
   BeltParams& b = m.belt;
   b.enabled = n.boolean_or("enabled", true);
@@ -475,6 +481,16 @@ void read_belt(Node n, Model& m) {
     else b.webbing[e - 6] = law;
   }
   elements.finish();
+  // Laws that no element uses (kept for variants and --set) are still validated.
+  for (const auto& lname : lnames) {
+    bool used = false;
+    for (int e = 0; e < 11; ++e) used = used || elements_json_uses(n, enames[e], lname);
+    if (!used) {
+      Node lawnode = laws.object(lname);
+      const bool strain = lawnode.has("loading") && lawnode.object("loading").has("strain");
+      read_element_law(laws.object(lname), strain, tau);
+    }
+  }
   laws.finish();
   n.finish();
 }
