@@ -85,11 +85,11 @@ void BM_OptimizeStudy(benchmark::State& state) {
       benchmark::Counter(4.0 * kEvaluations * state.iterations(), benchmark::Counter::kIsRate);
   fs::remove_all(dir);
 }
-// work 200000 sines: about 2 ms of CPU per case, like a small simulation.
+// work 1000000 sines: about 10 ms of CPU per case (a small simulation); work 0: overhead only.
 BENCHMARK(BM_OptimizeStudy)
     ->ArgNames({"jobs", "work"})
-    ->Args({1, 200000})
-    ->Args({2, 200000})
+    ->Args({1, 1000000})
+    ->Args({2, 1000000})
     ->Args({1, 0})
     ->Args({2, 0})
     ->Unit(benchmark::kMillisecond)
@@ -108,8 +108,8 @@ void BM_ExecutorBatch(benchmark::State& state) {
 }
 BENCHMARK(BM_ExecutorBatch)
     ->ArgNames({"jobs", "work"})
-    ->Args({1, 200000})
-    ->Args({2, 200000})
+    ->Args({1, 1000000})
+    ->Args({2, 1000000})
     ->Args({1, 0})
     ->Args({2, 0})
     ->UseRealTime();

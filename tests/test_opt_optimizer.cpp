@@ -46,7 +46,7 @@ OptimizerProblem problem(std::vector<double> start, std::size_t m) {
   return p;
 }
 
-TEST(Optimizer, CobylaSolvesAConstrainedQuadratic) {
+TEST(OptOptimizer, CobylaSolvesAConstrainedQuadratic) {
   std::vector<double> best;
   double best_f = HUGE_VAL;
   const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>& g) {
@@ -66,7 +66,7 @@ TEST(Optimizer, CobylaSolvesAConstrainedQuadratic) {
   EXPECT_NEAR(best[1], 0.45, 1e-6);
 }
 
-TEST(Optimizer, UnconstrainedAlgorithmsAreWrappedInAuglag) {
+TEST(OptOptimizer, UnconstrainedAlgorithmsAreWrappedInAuglag) {
   EXPECT_FALSE(supports_inequality_constraints(NLOPT_LN_BOBYQA));
   EXPECT_TRUE(supports_inequality_constraints(NLOPT_LN_COBYLA));
   EXPECT_TRUE(supports_inequality_constraints(NLOPT_GN_ISRES));
@@ -90,7 +90,7 @@ TEST(Optimizer, UnconstrainedAlgorithmsAreWrappedInAuglag) {
   EXPECT_NEAR(best[1], 0.45, 1e-4);
 }
 
-TEST(Optimizer, MultiStartEscapesTheStartingBasin) {
+TEST(OptOptimizer, MultiStartEscapesTheStartingBasin) {
   // Two basins: a shallow one at 0.2 (start) and the global minimum at 0.8.
   auto f1 = [](double u) {
     return -0.5 * std::exp(-100 * (u - 0.2) * (u - 0.2)) - std::exp(-100 * (u - 0.8) * (u - 0.8));
@@ -118,7 +118,7 @@ TEST(Optimizer, MultiStartEscapesTheStartingBasin) {
   EXPECT_NEAR(best_u, 0.8, 1e-5);
 }
 
-TEST(Optimizer, MultiStartPointsAreReproducible) {
+TEST(OptOptimizer, MultiStartPointsAreReproducible) {
   const std::vector<double> first = {0.5, 0.5, 0.5};
   EXPECT_EQ(multistart_point(9, 0, first), first);
   const auto a = multistart_point(9, 3, first), b = multistart_point(9, 3, first);
@@ -130,7 +130,7 @@ TEST(Optimizer, MultiStartPointsAreReproducible) {
   }
 }
 
-TEST(Optimizer, GlobalAlgorithmsAreDeterministicGivenTheSeed) {
+TEST(OptOptimizer, GlobalAlgorithmsAreDeterministicGivenTheSeed) {
   for (nlopt_algorithm a : {NLOPT_GN_ISRES, NLOPT_GN_CRS2_LM, NLOPT_GN_DIRECT_L}) {
     auto trace = [&](std::uint64_t seed) {
       std::vector<double> points;
@@ -150,7 +150,7 @@ TEST(Optimizer, GlobalAlgorithmsAreDeterministicGivenTheSeed) {
   }
 }
 
-TEST(Optimizer, DirectFindsTheMinimumOfABoundedProblem) {
+TEST(OptOptimizer, DirectFindsTheMinimumOfABoundedProblem) {
   double best_f = HUGE_VAL;
   std::vector<double> best;
   const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>&) {
@@ -169,7 +169,7 @@ TEST(Optimizer, DirectFindsTheMinimumOfABoundedProblem) {
   EXPECT_NEAR(best[1], 0.9, 2e-3);
 }
 
-TEST(Optimizer, StopsWhenTheFunctionSaysSo) {
+TEST(OptOptimizer, StopsWhenTheFunctionSaysSo) {
   int calls = 0;
   const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>& g) {
     if (calls == 7) return false;
@@ -186,7 +186,7 @@ TEST(Optimizer, StopsWhenTheFunctionSaysSo) {
   EXPECT_EQ(r.starts_run, 1);
 }
 
-TEST(Optimizer, ExceptionsPropagate) {
+TEST(OptOptimizer, ExceptionsPropagate) {
   const ProblemFunction fn = [](const std::vector<double>&, double&, std::vector<double>&) -> bool {
     throw InputError("bad config");
   };
@@ -194,7 +194,7 @@ TEST(Optimizer, ExceptionsPropagate) {
                InputError);
 }
 
-TEST(Optimizer, MaxEvaluationsIsATotalOverStarts) {
+TEST(OptOptimizer, MaxEvaluationsIsATotalOverStarts) {
   int calls = 0;
   const ProblemFunction fn = [&](const std::vector<double>& u, double& f, std::vector<double>&) {
     ++calls;
@@ -227,7 +227,7 @@ std::vector<nlohmann::json> batch(int n) {
   return configs;
 }
 
-TEST(Executor, OutcomesAreInOrderAndIndependentOfJobs) {
+TEST(OptExecutor, OutcomesAreInOrderAndIndependentOfJobs) {
   ThreadPoolExecutor one(square_runner, 1), four(square_runner, 4);
   EXPECT_EQ(four.concurrency(), 4);
   const auto configs = batch(40);
@@ -255,7 +255,7 @@ TEST(Executor, OutcomesAreInOrderAndIndependentOfJobs) {
   EXPECT_TRUE(four.run({}).empty());
 }
 
-TEST(Executor, InputErrorIsRethrownAfterTheBatch) {
+TEST(OptExecutor, InputErrorIsRethrownAfterTheBatch) {
   std::atomic<int> ran{0};
   ThreadPoolExecutor ex(
       [&](const nlohmann::json& c) -> CaseOutcome {
@@ -274,7 +274,7 @@ TEST(Executor, InputErrorIsRethrownAfterTheBatch) {
   EXPECT_EQ(ex.run(batch(3)).size(), 3u);  // still usable
 }
 
-TEST(Executor, CancelSkipsCasesNotStarted) {
+TEST(OptExecutor, CancelSkipsCasesNotStarted) {
   std::atomic<bool> cancel{false};
   std::atomic<int> ran{0};
   ThreadPoolExecutor ex(

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // A scratch folder with a base config, removed at the end of the test.
-class SpecTest : public ::testing::Test {
+class OptSpecTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -87,7 +87,7 @@ class SpecTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(SpecTest, ParsesAnOptimizeSpec) {
+TEST_F(OptSpecTest, ParsesAnOptimizeSpec) {
   const StudySpec s = parse(optimize_spec());
   EXPECT_EQ(s.kind, StudyKind::kOptimize);
   ASSERT_EQ(s.variants.size(), 1u);
@@ -117,7 +117,7 @@ TEST_F(SpecTest, ParsesAnOptimizeSpec) {
                                                          "chest_deflection_peak_mm"}));
 }
 
-TEST_F(SpecTest, SetOverridesApplyToTheSpec) {
+TEST_F(OptSpecTest, SetOverridesApplyToTheSpec) {
   const StudySpec s = parse(optimize_spec(), {"/stop/max_evaluations=7", "/stop/f_tol_rel=1e-3",
                                               "/algorithm=\"LN_BOBYQA\""});
   EXPECT_EQ(s.stop.max_evaluations, 7);
@@ -125,7 +125,7 @@ TEST_F(SpecTest, SetOverridesApplyToTheSpec) {
   EXPECT_EQ(s.algorithm.algorithm, NLOPT_LN_BOBYQA);
 }
 
-TEST_F(SpecTest, SpecSetChangesTheBaseConfig) {
+TEST_F(OptSpecTest, SpecSetChangesTheBaseConfig) {
   json spec = optimize_spec();
   spec["set"] = {{"/solver/rtol", 1e-8}};
   EXPECT_EQ(parse(spec).variants[0].config["solver"]["rtol"], 1e-8);
@@ -133,7 +133,7 @@ TEST_F(SpecTest, SpecSetChangesTheBaseConfig) {
   EXPECT_NE(error_of(spec).find("/set/~1solver~1nope"), std::string::npos) << error_of(spec);
 }
 
-TEST_F(SpecTest, UnknownKeysAreRejectedWithTheirPointer) {
+TEST_F(OptSpecTest, UnknownKeysAreRejectedWithTheirPointer) {
   json spec = optimize_spec();
   spec["colour"] = "red";
   EXPECT_NE(error_of(spec).find("/colour: unknown key"), std::string::npos) << error_of(spec);
@@ -148,7 +148,7 @@ TEST_F(SpecTest, UnknownKeysAreRejectedWithTheirPointer) {
   EXPECT_NE(error_of(spec).find("/stop/max_evals"), std::string::npos);
 }
 
-TEST_F(SpecTest, UnknownMetricNamesItsKey) {
+TEST_F(OptSpecTest, UnknownMetricNamesItsKey) {
   json spec = optimize_spec();
   spec["objective"]["terms"][1]["metric"] = "hic99";
   const std::string e = error_of(spec);
@@ -159,7 +159,7 @@ TEST_F(SpecTest, UnknownMetricNamesItsKey) {
   EXPECT_NE(error_of(spec).find("/constraints/0/metric"), std::string::npos);
 }
 
-TEST_F(SpecTest, PointerThatDoesNotExistNamesItsKey) {
+TEST_F(OptSpecTest, PointerThatDoesNotExistNamesItsKey) {
   json spec = optimize_spec();
   spec["design"][0]["pointer"] = "/belt/k9";
   std::string e = error_of(spec);
@@ -181,7 +181,7 @@ TEST_F(SpecTest, PointerThatDoesNotExistNamesItsKey) {
   EXPECT_NE(error_of(spec).find("/design/0/pointer"), std::string::npos);
 }
 
-TEST_F(SpecTest, BoundsMustContainTheStart) {
+TEST_F(OptSpecTest, BoundsMustContainTheStart) {
   json spec = optimize_spec();
   spec["design"][0]["start"] = 20;
   std::string e = error_of(spec);
@@ -199,7 +199,7 @@ TEST_F(SpecTest, BoundsMustContainTheStart) {
   EXPECT_NE(error_of(spec).find("/design/1/upper"), std::string::npos);
 }
 
-TEST_F(SpecTest, UnknownAlgorithmNamesItsKey) {
+TEST_F(OptSpecTest, UnknownAlgorithmNamesItsKey) {
   json spec = optimize_spec();
   spec["algorithm"] = "LN_FOO";
   std::string e = error_of(spec);
@@ -216,7 +216,7 @@ TEST_F(SpecTest, UnknownAlgorithmNamesItsKey) {
   EXPECT_NE(error_of(spec).find("/algorithm/starts"), std::string::npos);
 }
 
-TEST_F(SpecTest, AlgorithmForms) {
+TEST_F(OptSpecTest, AlgorithmForms) {
   json spec = optimize_spec();
   spec["algorithm"] = {{"name", "MS:LN_BOBYQA"}, {"starts", 3}, {"initial_step", 0.1}};
   StudySpec s = parse(spec);
@@ -232,7 +232,7 @@ TEST_F(SpecTest, AlgorithmForms) {
   EXPECT_EQ(parse(spec).algorithm.algorithm, NLOPT_GN_ISRES);
 }
 
-TEST_F(SpecTest, OtherValidation) {
+TEST_F(OptSpecTest, OtherValidation) {
   json spec = optimize_spec();
   spec["constraints"][0]["lower"] = 1;  // both bounds
   EXPECT_NE(error_of(spec).find("/constraints/0"), std::string::npos);
@@ -257,7 +257,7 @@ TEST_F(SpecTest, OtherValidation) {
   EXPECT_NE(error_of(spec).find("two load cases are named 'nominal'"), std::string::npos);
 }
 
-TEST_F(SpecTest, ExpectedKindIsEnforced) {
+TEST_F(OptSpecTest, ExpectedKindIsEnforced) {
   const fs::path p = write("spec.json", optimize_spec());
   EXPECT_THROW(load_spec(p, {}, {}, StudyKind::kSweep), InputError);
   EXPECT_NO_THROW(load_spec(p, {}, {}, StudyKind::kOptimize));
@@ -266,7 +266,7 @@ TEST_F(SpecTest, ExpectedKindIsEnforced) {
   EXPECT_FALSE(is_spec_document(base_config()));
 }
 
-TEST_F(SpecTest, SweepWithVariantsAndFiles) {
+TEST_F(OptSpecTest, SweepWithVariantsAndFiles) {
   const json spec = json::parse(R"({
     "study": "sweep",
     "variants": {"standard": "standard_case.json",
@@ -296,7 +296,7 @@ TEST_F(SpecTest, SweepWithVariantsAndFiles) {
   EXPECT_NE(error_of(bad).find("/load_cases/grid/0/weights"), std::string::npos);
 }
 
-TEST_F(SpecTest, NoLoadCasesMeansTheBaseAlone) {
+TEST_F(OptSpecTest, NoLoadCasesMeansTheBaseAlone) {
   json spec = optimize_spec();
   spec.erase("load_cases");
   const StudySpec s = parse(spec);
@@ -305,7 +305,7 @@ TEST_F(SpecTest, NoLoadCasesMeansTheBaseAlone) {
   EXPECT_TRUE(s.varied_pointers.empty());
 }
 
-TEST(Aggregate, Values) {
+TEST(OptAggregate, Values) {
   const std::vector<double> v = {1.0, 4.0, 2.0}, w = {1.0, 1.0, 2.0};
   EXPECT_EQ(aggregate(Aggregate::kMax, v, w), 4.0);
   EXPECT_EQ(aggregate(Aggregate::kMin, v, w), 1.0);
@@ -315,7 +315,7 @@ TEST(Aggregate, Values) {
   EXPECT_FALSE(parse_aggregate("avg").has_value());
 }
 
-TEST(Grid, ExpandsFirstAxisSlowest) {
+TEST(OptGrid, ExpandsFirstAxisSlowest) {
   GridAxis a{"/a", "a", {1, 2}, {"1", "2"}, {1.0, 2.0}, ""};
   GridAxis b{"/b", "b", {10, 20, 30}, {"10", "20", "30"}, {1.0, 1.0, 3.0}, ""};
   const auto cases = expand_grid({a, b});
@@ -328,7 +328,7 @@ TEST(Grid, ExpandsFirstAxisSlowest) {
   EXPECT_TRUE(expand_grid({}).empty());
 }
 
-TEST(DesignSpaceTest, MapsLinearAndLog) {
+TEST(OptDesignSpace, MapsLinearAndLog) {
   DesignVariable lin{"/a", -5.0, 5.0, 1.0, false};
   DesignVariable log{"/b", 1e3, 1e6, 2e4, true};
   const DesignSpace space({lin, log});
@@ -346,7 +346,7 @@ TEST(DesignSpaceTest, MapsLinearAndLog) {
   EXPECT_NEAR(u[1], 0.75, 1e-15);
 }
 
-TEST(Csv, QuotesAndParses) {
+TEST(OptCsv, QuotesAndParses) {
   EXPECT_EQ(csv_field("plain"), "plain");
   EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
   EXPECT_EQ(csv_field("say \"x\"\nnext"), "\"say \"\"x\"\" next\"");

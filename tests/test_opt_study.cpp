@@ -72,7 +72,7 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
-class StudyTest : public ::testing::Test {
+class OptStudyTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -125,7 +125,7 @@ class StudyTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(StudyTest, FindsTheConstrainedOptimum) {
+TEST_F(OptStudyTest, FindsTheConstrainedOptimum) {
   EXPECT_EQ(run_optimize(options(quadratic_spec(), "out"), AnalyticRunner{}), 0);
   const json b = best("out");
   EXPECT_TRUE(b["feasible"].get<bool>());
@@ -153,7 +153,7 @@ TEST_F(StudyTest, FindsTheConstrainedOptimum) {
   EXPECT_EQ(t.rows[0][2], "0");
 }
 
-TEST_F(StudyTest, AuglagWrapsBobyqaForConstraints) {
+TEST_F(OptStudyTest, AuglagWrapsBobyqaForConstraints) {
   EXPECT_EQ(run_optimize(options(quadratic_spec("LN_BOBYQA"), "out"), AnalyticRunner{}), 0);
   const json b = best("out");
   EXPECT_EQ(b["algorithm_run"], "AUGLAG(LN_BOBYQA)");
@@ -161,7 +161,7 @@ TEST_F(StudyTest, AuglagWrapsBobyqaForConstraints) {
   EXPECT_NEAR(b["design"]["/belt/c"].get<double>(), 1.5, 1e-4);
 }
 
-TEST_F(StudyTest, RosenbrockWithALogScaledVariable) {
+TEST_F(OptStudyTest, RosenbrockWithALogScaledVariable) {
   json spec = quadratic_spec("LN_BOBYQA");
   spec.erase("constraints");
   spec["design"][0] = {{"pointer", "/belt/k"}, {"lower", 0.1}, {"upper", 10}, {"start", 0.5},
@@ -174,7 +174,7 @@ TEST_F(StudyTest, RosenbrockWithALogScaledVariable) {
   EXPECT_NEAR(b["design"]["/belt/c"].get<double>(), 1.0, 1e-4);
 }
 
-TEST_F(StudyTest, AggregatesOverWeightedLoadCases) {
+TEST_F(OptStudyTest, AggregatesOverWeightedLoadCases) {
   json spec = quadratic_spec();
   spec.erase("constraints");
   spec["design"] = {{{"pointer", "/belt/k"}, {"lower", 0}, {"upper", 4}, {"start", 3}}};
@@ -223,7 +223,7 @@ json parallel_spec() {
   return spec;
 }
 
-TEST_F(StudyTest, JobsDoNotChangeTheHistory) {
+TEST_F(OptStudyTest, JobsDoNotChangeTheHistory) {
   AnalyticRunner runner;
   runner.burn = 2000;
   runner.fail_above = 4.0;
@@ -237,7 +237,7 @@ TEST_F(StudyTest, JobsDoNotChangeTheHistory) {
   EXPECT_EQ(best("j1"), best("j2"));
 }
 
-TEST_F(StudyTest, InterruptedAndResumedGivesTheSameStudy) {
+TEST_F(OptStudyTest, InterruptedAndResumedGivesTheSameStudy) {
   AnalyticRunner plain;
   EXPECT_EQ(run_optimize(options(parallel_spec(), "full", 2), plain), 0);
 
@@ -267,7 +267,7 @@ TEST_F(StudyTest, InterruptedAndResumedGivesTheSameStudy) {
   EXPECT_EQ(a["stop_reason"], b["stop_reason"]);
 }
 
-TEST_F(StudyTest, SigtermAndACutOffHistoryLine) {
+TEST_F(OptStudyTest, SigtermAndACutOffHistoryLine) {
   AnalyticRunner plain;
   EXPECT_EQ(run_optimize(options(parallel_spec(), "full", 1), plain), 0);
   AnalyticRunner terminating;
@@ -283,16 +283,18 @@ TEST_F(StudyTest, SigtermAndACutOffHistoryLine) {
   EXPECT_EQ(best("part")["design"], best("full")["design"]);
 }
 
-TEST_F(StudyTest, ResumeRefusesAChangedSpec) {
+TEST_F(OptStudyTest, ResumeRefusesAChangedSpec) {
   StudyOptions o = options(parallel_spec(), "out", 1);
   o.overrides = {"/stop/max_evaluations=20"};
   EXPECT_EQ(run_optimize(o, AnalyticRunner{}), 0);
+  const std::string best_before = read_file(dir_ / "out/best.json");
   o.resume = true;
   o.overrides = {"/stop/max_evaluations=30", "/design/0/start=2"};
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(run_optimize(o, AnalyticRunner{}), 2);
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("cannot be resumed"), std::string::npos) << err;
+  EXPECT_EQ(read_file(dir_ / "out/best.json"), best_before);  // left as it was
   // A larger budget alone is fine: the study continues where it stopped.
   o.overrides = {"/stop/max_evaluations=30"};
   AnalyticRunner counting;
@@ -301,7 +303,7 @@ TEST_F(StudyTest, ResumeRefusesAChangedSpec) {
   EXPECT_EQ(parse_csv(history("out"), "h").rows.size(), 30u);
 }
 
-TEST_F(StudyTest, FailedSimulationsAreInfeasibleAndTheStudyGoesOn) {
+TEST_F(OptStudyTest, FailedSimulationsAreInfeasibleAndTheStudyGoesOn) {
   json spec = quadratic_spec("GN_DIRECT_L");
   spec.erase("constraints");
   spec["design"][0]["upper"] = 10;
@@ -330,7 +332,7 @@ TEST_F(StudyTest, FailedSimulationsAreInfeasibleAndTheStudyGoesOn) {
   EXPECT_NEAR(b["design"]["/belt/c"].get<double>(), 2.0, 2e-2);
 }
 
-TEST_F(StudyTest, ALocalMethodRecoversFromFailedSteps) {
+TEST_F(OptStudyTest, ALocalMethodRecoversFromFailedSteps) {
   json spec = quadratic_spec("LN_COBYLA");
   spec.erase("constraints");
   spec["design"][0]["upper"] = 10;
@@ -347,7 +349,37 @@ TEST_F(StudyTest, ALocalMethodRecoversFromFailedSteps) {
   EXPECT_NEAR(b["design"]["/belt/c"].get<double>(), 2.0, 1e-4);
 }
 
-TEST_F(StudyTest, BadSpecsExitWithCode2NamingTheKey) {
+TEST_F(OptStudyTest, EveryEvaluationFailing) {
+  json spec = quadratic_spec();
+  spec["stop"]["max_evaluations"] = 8;
+  AnalyticRunner runner;
+  runner.fail_above = -100;
+  EXPECT_EQ(run_optimize(options(spec, "out"), runner), 0);
+  const json b = best("out");
+  EXPECT_FALSE(b["feasible"].get<bool>());
+  EXPECT_TRUE(b["objective"].is_null());
+  EXPECT_NE(b["error"].get<std::string>().find("belt tore"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "out/best_config.json"));
+  EXPECT_EQ(parse_csv(history("out"), "h").rows.size(), 8u);
+}
+
+TEST_F(OptStudyTest, InputErrorFromTheRunnerStopsWithCode2) {
+  AnalyticRunner inner;
+  auto calls = std::make_shared<std::atomic<int>>(0);
+  const CaseRunner runner = [&, calls](const json& c) {
+    if (++*calls == 4 * 5 + 1) throw InputError("config: /belt/k: value out of range");
+    return inner(c);
+  };
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(run_optimize(options(parallel_spec(), "out", 2), runner), 2);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("/belt/k: value out of range"), std::string::npos) << err;
+  EXPECT_EQ(parse_csv(history("out"), "h").rows.size(), 5u);
+  EXPECT_EQ(best("out")["stop_reason"], "ERROR");
+  EXPECT_EQ(best("out")["evaluations"], 5);
+}
+
+TEST_F(OptStudyTest, BadSpecsExitWithCode2NamingTheKey) {
   struct Case {
     std::string set;
     std::string key;
@@ -370,7 +402,7 @@ TEST_F(StudyTest, BadSpecsExitWithCode2NamingTheKey) {
   }
 }
 
-TEST_F(StudyTest, ValidateSpecFile) {
+TEST_F(OptStudyTest, ValidateSpecFile) {
   EXPECT_NO_THROW(validate_spec_file(write_spec(quadratic_spec())));
   json bad = quadratic_spec();
   bad["design"][0]["pointer"] = "/belt/nope";
@@ -382,7 +414,7 @@ TEST_F(StudyTest, ValidateSpecFile) {
   }
 }
 
-TEST_F(StudyTest, WritesOnlyIntoTheOutputFolder) {
+TEST_F(OptStudyTest, WritesOnlyIntoTheOutputFolder) {
   const auto listing = [](const fs::path& d) {
     std::set<std::string> names;
     for (const auto& e : fs::recursive_directory_iterator(d)) names.insert(e.path().string());
@@ -401,7 +433,7 @@ TEST_F(StudyTest, WritesOnlyIntoTheOutputFolder) {
                                         "best_case_3.json", "best_case_4.json"}));
 }
 
-TEST_F(StudyTest, ProgressOnStderr) {
+TEST_F(OptStudyTest, ProgressOnStderr) {
   json spec = quadratic_spec();
   spec["stop"]["max_evaluations"] = 5;
   StudyOptions o = options(spec, "out");
@@ -426,7 +458,7 @@ json sweep_spec() {
                                     {{"pointer", "/occupant/scale"}, {"values", {1.0, 1.4}}}}}}}};
 }
 
-TEST_F(StudyTest, SweepWritesOneRowPerCaseAndVariant) {
+TEST_F(OptStudyTest, SweepWritesOneRowPerCaseAndVariant) {
   AnalyticRunner runner;
   runner.fail_above = 4.0;  // the stiff variant fails
   EXPECT_EQ(run_sweep(options(sweep_spec(), "s1", 1), runner), 0);
@@ -454,7 +486,7 @@ TEST_F(StudyTest, SweepWritesOneRowPerCaseAndVariant) {
   EXPECT_EQ(csv, read_file(dir_ / "s2/sweep.csv"));
 }
 
-TEST_F(StudyTest, SweepInterruptedAndResumed) {
+TEST_F(OptStudyTest, SweepInterruptedAndResumed) {
   AnalyticRunner plain;
   EXPECT_EQ(run_sweep(options(sweep_spec(), "full", 2), plain), 0);
   AnalyticRunner interrupting;
@@ -472,7 +504,7 @@ TEST_F(StudyTest, SweepInterruptedAndResumed) {
   EXPECT_EQ(read_file(dir_ / "part/sweep.csv"), read_file(dir_ / "full/sweep.csv"));
 }
 
-TEST_F(StudyTest, SweepOfTheBaseAlone) {
+TEST_F(OptStudyTest, SweepOfTheBaseAlone) {
   const json spec = {{"study", "sweep"}, {"base", "standard_case.json"}};
   EXPECT_EQ(run_sweep(options(spec, "out"), AnalyticRunner{}), 0);
   const CsvTable t = parse_csv(read_file(dir_ / "out/sweep.csv"), "sweep.csv");

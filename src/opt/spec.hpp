@@ -17,9 +17,11 @@
 
 namespace psos::opt {
 
-/// Loads a base config file. The default reads the JSON as it is (psos::load_json_file); the
-/// command line passes the simulation's loader, which fills defaults and makes file paths inside
-/// the config absolute, so pointers to defaulted keys exist and best_config.json works anywhere.
+/// Loads a base config file. The default reads the JSON as it is (psos::load_json_file). The
+/// command line must pass the simulation's loader, which resolves "extends", fills defaults and
+/// makes file paths inside the config absolute (load_config_document, then build_model's resolved
+/// document), so that pointers to inherited or defaulted keys exist and the case configs and
+/// best_config.json are self-contained.
 using ConfigLoader = std::function<nlohmann::json(const std::filesystem::path&)>;
 
 enum class StudyKind { kSweep, kOptimize };

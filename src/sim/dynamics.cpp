@@ -95,6 +95,12 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
       ContactResult& cr = ev.contacts[c];
       cr = evaluate_contact(model, pair, kin, history.contact_depth_max[c]);
       if (!cr.active) continue;
+      if (setup.contact_ramp_s > 0 && t < setup.contact_ramp_s) {
+        const double ramp = std::max(0.0, t / setup.contact_ramp_s);
+        cr.F_V *= ramp;
+        cr.normal_N *= ramp;
+        cr.dissipation_W *= ramp;
+      }
       const int seg = model.ellipses[pair.ellipse].segment;
       add_point_force(kin, seg, cr.geometry.point, cr.F_V, Q);
       const int frame = model.surfaces[pair.surface].frame;
@@ -135,6 +141,11 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   // Acceleration stage: M q'' = Q - C by Cholesky.
   const MatN M = mass_matrix_crba(model, kin);
   const VecN C = velocity_product_terms(model, kin);
+  if (setup.mass_damping_per_s > 0) {
+    const VecN damping = setup.mass_damping_per_s * (M * qd);
+    Q -= damping;
+    ev.dissipation_W += damping.dot(qd);
+  }
   Eigen::LLT<MatN> llt(M);
   if (llt.info() != Eigen::Success)
     throw SimulationError(fmt::format("t = {:.6f} s: mass matrix not positive definite", t));

@@ -35,6 +35,11 @@ struct RunSetup {
   BeltFit belt_fit;
   bool belt_active = false;
   bool pulse_active = true;
+  // Pre-simulation only (settling on the seat): contact forces ramp up from zero over
+  // contact_ramp_s, and mass-proportional damping Q -= alpha M q' removes the energy that initial
+  // overlaps of a scaled occupant with the interior would otherwise turn into motion.
+  double contact_ramp_s = 0;
+  double mass_damping_per_s = 0;
 };
 
 /// Everything one right-hand-side evaluation computes; kept for outputs.

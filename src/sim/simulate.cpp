@@ -195,6 +195,8 @@ StateVector settle(const Model& model, long* steps) {
   RunSetup setup;
   setup.pulse_active = false;
   setup.belt_active = false;
+  setup.contact_ramp_s = 0.5 * model.solver.settle_time_s;
+  setup.mass_damping_per_s = 20.0;  // time constant 50 ms: the posture comes to rest quasi-statically
   History h = fresh_history(model);
   IntegrationStats stats;
   Model settle_model = model;
