@@ -122,29 +122,23 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                                      rotate(theta_C[1], fit.n_ref_local[1]), fit.n_ref_local[2],
                                      rotate(theta_C[2], fit.n_ref_local[3])};
   // Position stage: geometry, and its sensitivities to the node unknowns and to the motion of
-  // the torso points (central differences of the exact geometry).
+  // the torso points (forward differences of the exact geometry, warm-started from it).
   const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
   Eigen::Matrix<double, 5, 4> dlen_du;
-  const double h_u = 1e-7;
+  const double h_u = 1e-6;
   for (int c = 0; c < 4; ++c) {
-    BeltVector up = u, um = u;
+    BeltVector up = u;
     up[kNodeUnknown[c]] += h_u;
-    um[kNodeUnknown[c]] -= h_u;
-    const Geometry gp = compute_geometry(belt, p_VC, up, &n_ref, &g),
-                   gm = compute_geometry(belt, p_VC, um, &n_ref, &g);
-    for (int j = 0; j < 5; ++j) dlen_du(j, c) = (gp.len[j] - gm.len[j]) / (2 * h_u);
+    const Geometry gp = compute_geometry(belt, p_VC, up, &n_ref, &g);
+    for (int j = 0; j < 5; ++j) dlen_du(j, c) = (gp.len[j] - g.len[j]) / h_u;
   }
   std::array<double, 5> len_rate0{};
   {
     const double h_t = 1e-6;
-    std::array<Vec2, 3> cp, cm;
-    for (int i = 0; i < 3; ++i) {
-      cp[i] = p_VC[i] + h_t * v_VC[i];
-      cm[i] = p_VC[i] - h_t * v_VC[i];
-    }
-    const Geometry gp = compute_geometry(belt, cp, u, &n_ref, &g),
-                   gm = compute_geometry(belt, cm, u, &n_ref, &g);
-    for (int j = 0; j < 5; ++j) len_rate0[j] = (gp.len[j] - gm.len[j]) / (2 * h_t);
+    std::array<Vec2, 3> cp;
+    for (int i = 0; i < 3; ++i) cp[i] = p_VC[i] + h_t * v_VC[i];
+    const Geometry gp = compute_geometry(belt, cp, u, &n_ref, &g);
+    for (int j = 0; j < 5; ++j) len_rate0[j] = (gp.len[j] - g.len[j]) / h_t;
   }
   const std::array<double, 5> rest = {fit.length_m[0] + u[kG12],
                                       fit.length_m[1] - u[kG12] + u[kG23],
@@ -254,8 +248,8 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                       JacobianMatrix* J) {
     const Forces f = forces(x, J != nullptr);
     BeltVector r;
-    r.head<6>() = C * force_vector(f);
-    if (J) J->topRows<6>() = C * f.d;
+    r.head<6>() = C.lazyProduct(force_vector(f));
+    if (J) J->topRows<6>() = C.lazyProduct(f.d);
     for (int k = 0; k < 4; ++k) {
       const int row = 6 + k;
       switch (mode[k]) {

@@ -552,7 +552,9 @@ json load_with_extends(const std::filesystem::path& file, int depth) {
 json load_config_document(const std::filesystem::path& file,
                           const std::vector<std::string>& overrides) {
   json doc = load_with_extends(file, 0);
-  for (const auto& o : overrides) apply_override(doc, o, "--set");
+  // A key with a default may be set although the file leaves it out; a misspelt key is then
+  // rejected by the strict reader as unknown, with its pointer.
+  for (const auto& o : overrides) apply_override(doc, o, "--set", /*allow_new_key=*/true);
   return doc;
 }
 

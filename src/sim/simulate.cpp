@@ -32,6 +32,15 @@ class Recorder {
                name);
     ts_.columns[col_++].push_back(v);
   }
+  /// As add(), with the name built only for the first row (later rows keep the column order).
+  template <typename... Args>
+  void add_f(double v, fmt::format_string<Args...> pattern, Args&&... args) {
+    if (first_) {
+      add(fmt::format(pattern, std::forward<Args>(args)...), v);
+      return;
+    }
+    ts_.columns[col_++].push_back(v);
+  }
   void end_row() { first_ = false; }
 
  private:
@@ -79,20 +88,20 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
     const BeltSolution& b = ev.belt;
     rec.begin_row();
     rec.add("t_s", t);
-    for (int j = 0; j < 5; ++j) rec.add(fmt::format("F_b{}_N", j + 1), b.F_b[j]);
-    for (int i = 0; i < 3; ++i) rec.add(fmt::format("F_a{}_N", i + 1), b.F_a[i]);
-    for (int i = 0; i < 3; ++i) rec.add(fmt::format("F_c{}_N", i + 1), b.F_c[i]);
-    for (int j = 0; j < 5; ++j) rec.add(fmt::format("strain_b{}", j + 1), b.strain[j]);
-    for (int i = 0; i < 3; ++i) rec.add(fmt::format("defl_c{}_m", i + 1), ys[kIdxBelt + kDc1 + i]);
-    for (int i = 0; i < 3; ++i) rec.add(fmt::format("defl_a{}_m", i + 1), ys[kIdxBelt + kDa1 + i]);
+    for (int j = 0; j < 5; ++j) rec.add_f(b.F_b[j], "F_b{}_N", j + 1);
+    for (int i = 0; i < 3; ++i) rec.add_f(b.F_a[i], "F_a{}_N", i + 1);
+    for (int i = 0; i < 3; ++i) rec.add_f(b.F_c[i], "F_c{}_N", i + 1);
+    for (int j = 0; j < 5; ++j) rec.add_f(b.strain[j], "strain_b{}", j + 1);
+    for (int i = 0; i < 3; ++i) rec.add_f(ys[kIdxBelt + kDc1 + i], "defl_c{}_m", i + 1);
+    for (int i = 0; i < 3; ++i) rec.add_f(ys[kIdxBelt + kDa1 + i], "defl_a{}_m", i + 1);
     static const std::array<const char*, 4> glide = {"glide_b12_m", "glide_b23_m", "glide_b34_m",
                                                      "glide_b45_m"};
     for (int k = 0; k < 4; ++k) rec.add(glide[k], ys[kIdxBelt + kG12 + k]);
     rec.add("belt_residual_N", b.residual_max_N);
-    for (int k = 0; k < 4; ++k) rec.add(fmt::format("glide_mode_B{}", k + 2), static_cast<int>(b.mode[k]));
-    for (int k = 0; k < 4; ++k) rec.add(fmt::format("wrap_B{}_rad", k + 2), b.wrap_rad[k]);
-    for (int j = 0; j < 5; ++j) rec.add(fmt::format("length_b{}_m", j + 1), b.length_m[j]);
-    for (int j = 0; j < 5; ++j) rec.add(fmt::format("rest_length_b{}_m", j + 1), b.rest_length_m[j]);
+    for (int k = 0; k < 4; ++k) rec.add_f(static_cast<int>(b.mode[k]), "glide_mode_B{}", k + 2);
+    for (int k = 0; k < 4; ++k) rec.add_f(b.wrap_rad[k], "wrap_B{}_rad", k + 2);
+    for (int j = 0; j < 5; ++j) rec.add_f(b.length_m[j], "length_b{}_m", j + 1);
+    for (int j = 0; j < 5; ++j) rec.add_f(b.rest_length_m[j], "rest_length_b{}_m", j + 1);
     const Vec2 a_head = ev.a_Vcm_rel[kHead] + ev.a_V;
     const Vec2 a_chest = ev.a_Vcm_rel[kThorax] + ev.a_V;
     const double g0 = 9.80665;
@@ -104,22 +113,21 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
     rec.add("head_acc_z_mps2", a_head.y());
     rec.add("vehicle_acc_x_mps2", ev.a_V.x());
     for (int s = 0; s < kNumSegments; ++s) {
-      rec.add(fmt::format("seg{}_x_m", s + 1), kin.p_Vo[s].x());
-      rec.add(fmt::format("seg{}_z_m", s + 1), kin.p_Vo[s].y());
-      rec.add(fmt::format("seg{}_angle_rad", s + 1), kin.theta[s]);
+      rec.add_f(kin.p_Vo[s].x(), "seg{}_x_m", s + 1);
+      rec.add_f(kin.p_Vo[s].y(), "seg{}_z_m", s + 1);
+      rec.add_f(kin.theta[s], "seg{}_angle_rad", s + 1);
     }
     rec.add("head_cg_x_m", kin.p_Vcm[kHead].x());
     rec.add("head_cg_z_m", kin.p_Vcm[kHead].y());
     for (int k = 0; k < 6; ++k) {
-      rec.add(fmt::format("B{}_x_m", k + 1), b.p_VB[k].x());
-      rec.add(fmt::format("B{}_z_m", k + 1), b.p_VB[k].y());
+      rec.add_f(b.p_VB[k].x(), "B{}_x_m", k + 1);
+      rec.add_f(b.p_VB[k].y(), "B{}_z_m", k + 1);
     }
     for (std::size_t c = 0; c < model.contacts.size(); ++c) {
       const auto& pair = model.contacts[c];
       const double fn = ev.contacts[c].active ? ev.contacts[c].normal_N : 0.0;
-      rec.add(fmt::format("contact_{}_{}_N", model.ellipses[pair.ellipse].name,
-                          model.surfaces[pair.surface].name),
-              fn);
+      rec.add_f(fn, "contact_{}_{}_N", model.ellipses[pair.ellipse].name,
+                model.surfaces[pair.surface].name);
       res.contact_force_peak_N[c] = std::max(res.contact_force_peak_N[c], fn);
     }
     // Power into webbing and anchors: what the body gives to the belt system minus what the

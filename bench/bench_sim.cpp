@@ -1,0 +1,61 @@
+// Speed of the simulation core: one right-hand side, whole runs with CVODE and with the RK4
+// baseline. Figures are medians of repetitions; compare ratios measured in the same run.
+#include <benchmark/benchmark.h>
+
+#include "sim/config.hpp"
+#include "sim/dynamics.hpp"
+#include "sim/simulate.hpp"
+
+namespace {
+
+psos::Model load(const char* name, std::vector<std::string> sets = {}) {
+  sets.push_back("/output/isomme=false");
+  return psos::load_model(std::string(PSOS_SOURCE_DIR) + "/configs/" + name, sets);
+}
+
+// One right-hand-side evaluation of the unbelted model in the settled posture with velocities.
+void BM_RhsUnbelted(benchmark::State& state) {
+  const psos::Model model = load("unbelted.json");
+  psos::StateVector y = psos::settle(model);
+  for (int i = psos::kIdxQd; i < psos::kIdxBelt; ++i) y[i] = 0.3 * ((i % 3) - 1);
+  psos::History h;
+  h.contact_depth_max.assign(model.contacts.size(), 0.0);
+  psos::RunSetup setup;
+  psos::Evaluation ev;
+  psos::StateVector yd;
+  double t = 0.03;
+  for (auto _ : state) {
+    psos::evaluate(model, setup, h, t, y, ev, yd);
+    benchmark::DoNotOptimize(yd.data());
+  }
+}
+BENCHMARK(BM_RhsUnbelted)->Repetitions(5)->ReportAggregatesOnly(true);
+
+void run(benchmark::State& state, const psos::Model& model) {
+  long steps = 0, rhs = 0;
+  for (auto _ : state) {
+    const psos::SimulationResult r = psos::simulate(model);
+    steps = r.diagnostics.steps;
+    rhs = r.diagnostics.rhs_evaluations;
+    benchmark::DoNotOptimize(r.metrics);
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["rhs_evaluations"] = static_cast<double>(rhs);
+}
+
+// 200 ms unbelted run (settling included).
+void BM_UnbeltedCvode(benchmark::State& state) { run(state, load("unbelted.json")); }
+void BM_UnbeltedRk4_10us(benchmark::State& state) {
+  run(state, load("unbelted.json", {"/solver/method=\"rk4\"", "/solver/step_s=1e-5"}));
+}
+// 200 ms standard case (belted); RK4 at a step that matches CVODE's accuracy on peak F_b1.
+void BM_StandardCaseCvode(benchmark::State& state) { run(state, load("standard_case.json")); }
+void BM_StandardCaseRk4_20us(benchmark::State& state) {
+  run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=2e-5"}));
+}
+BENCHMARK(BM_UnbeltedCvode)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_UnbeltedRk4_10us)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK(BM_StandardCaseCvode)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_StandardCaseRk4_20us)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+
+}  // namespace
