@@ -327,9 +327,9 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       if (mode[k] == GlideMode::kStick) {
         if (fin > capstan[k] * fout + tol) m = GlideMode::kSlipForward;
         else if (fout > capstan[k] * fin + tol) m = GlideMode::kSlipBackward;
-      } else if (mode[k] == GlideMode::kSlipForward && v < -v_tol) {
-        m = GlideMode::kStick;
-      } else if (mode[k] == GlideMode::kSlipBackward && v > v_tol) {
+      } else if (mode[k] == GlideMode::kSlipForward && (v < -v_tol || fin <= tol)) {
+        m = GlideMode::kStick;  // reversed, or no tension to pull webbing into b(k)
+      } else if (mode[k] == GlideMode::kSlipBackward && (v > v_tol || fout <= tol)) {
         m = GlideMode::kStick;
       }
       if (m != mode[k]) ok = false;

@@ -608,6 +608,7 @@ void scale_occupant(Model& m, double lm) {
     j.stop_stiffness_Nm_per_rad *= kt;
     j.damping_Nms_per_rad *= kt * lL;  // rotational damping lambda_L^4
     j.stop_damping_Nms_per_rad *= kt * lL;
+    j.friction_velocity_radps /= lL;  // angular velocities scale with 1 / lambda_L
   }
   for (auto& e : m.ellipses) {
     e.center_m *= lL;

@@ -210,6 +210,12 @@ StateVector settle(const Model& model, long* steps) {
   Model settle_model = model;
   settle_model.solver.method = SolverParams::Method::kCvode;
   settle_model.solver.max_step_s = 0.01;
+  // Sitting down is a first loading of the interior: without hysteresis during the settle the
+  // posture comes to rest on the loading curves, which is where the crash phase's contact history
+  // (reset to the settled depths, see reset_history_to) puts it. A hysteretic settle ends on
+  // unloading lines instead, and the reset then raised the seat force at t = 0 to about 2.5 times
+  // the occupant's weight (tests/test_dynamics.cpp, SettledOccupantIsCarriedByTheInterior).
+  for (ContactPair& c : settle_model.contacts) c.law.unloading_stiffness_N_per_m = 0;
   integrate(settle_model, setup, h, 0.0, model.solver.settle_time_s, y, 0.0, nullptr, stats);
   if (steps) *steps = stats.steps;
   y.segment<kNumDof>(kIdxQd).setZero();
