@@ -66,3 +66,8 @@ if(PSOS_BENCH_SOURCES)
   target_compile_definitions(psos_bench PRIVATE PSOS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_link_libraries(psos_bench PRIVATE psos_opt benchmark::benchmark)
 endif()
+
+# Script tests: the report tool on small simulate / sweep / optimize runs, and the reduced
+# reproduction of the paper's figures.
+add_test(NAME ReportPipeline COMMAND sh ${CMAKE_SOURCE_DIR}/tests/report_pipeline.sh $<TARGET_FILE:psos>)
+set_tests_properties(ReportPipeline PROPERTIES TIMEOUT 600)

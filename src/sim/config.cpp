@@ -540,6 +540,15 @@ json load_with_extends(const std::filesystem::path& file, int depth) {
       throw InputError(fmt::format("{}: /extends: expected a file name string", file.string()));
     const auto base = file.parent_path() / doc["extends"].get<std::string>();
     json merged = load_with_extends(base, depth + 1);
+    // A relative pulse file of the base names a file next to the base, not next to the config
+    // that extends it (build_model resolves relative paths against the extending config's folder).
+    if (merged.contains("pulse") && merged["pulse"].is_object() &&
+        merged["pulse"].contains("file") && merged["pulse"]["file"].is_string()) {
+      const std::filesystem::path pulse_file = merged["pulse"]["file"].get<std::string>();
+      if (pulse_file.is_relative())
+        merged["pulse"]["file"] =
+            std::filesystem::absolute(base.parent_path() / pulse_file).lexically_normal().string();
+    }
     doc.erase("extends");
     merge_patch(merged, doc);
     return merged;

@@ -220,6 +220,13 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   }
   emit_until(t1);
   y = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
+  long nje = 0, netf = 0, nncf = 0;
+  CVodeGetNumJacEvals(cv.mem(), &nje);
+  CVodeGetNumErrTestFails(cv.mem(), &netf);
+  CVodeGetNumNonlinSolvConvFails(cv.mem(), &nncf);
+  stats.jacobian_evaluations += nje;
+  stats.error_test_failures += netf;
+  stats.convergence_failures += nncf;
 }
 
 void integrate_rk4(const Model& model, const RunSetup& setup, History& history, double t0,

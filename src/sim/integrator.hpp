@@ -12,6 +12,9 @@ namespace psos {
 struct IntegrationStats {
   long steps = 0;
   long rhs_evaluations = 0;
+  long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians (kStateSize rhs each)
+  long error_test_failures = 0;
+  long convergence_failures = 0;
   double belt_residual_max_N = 0;
   double belt_residual_max_time_s = 0;
   long belt_unconverged = 0;

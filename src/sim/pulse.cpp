@@ -50,6 +50,14 @@ Pulse make_trapezoid_pulse(double delta_v_mps, double duration_s, double rise_s,
 }
 
 Pulse make_table_pulse(Table ax, double delta_v_mps, PulseScaling scaling) {
+  // Beyond the table the vehicle is at rest relative to the ground: a = 0 after the last point.
+  // The closing ramp is added before the velocity change is measured, so that the scaled pulse
+  // has exactly delta_v (it added 0.5 a_last 1e-6 s after scaling before).
+  const std::size_t last = ax.x.size() - 1;
+  if (ax.y.back() != 0.0) {
+    ax.x.push_back(ax.x.back() + 1e-6);
+    ax.y.push_back(0.0);
+  }
   const double dv0 = pulse_delta_v(ax);
   if (delta_v_mps > 0) {
     if (!(dv0 > 0))
@@ -63,14 +71,9 @@ Pulse make_table_pulse(Table ax, double delta_v_mps, PulseScaling scaling) {
   }
   Pulse p;
   p.delta_v_mps = delta_v_mps > 0 ? delta_v_mps : dv0;
-  p.duration_s = ax.x.back();
-  p.breakpoints_s = {ax.x.back()};
+  p.duration_s = ax.x[last];
+  p.breakpoints_s = {ax.x[last]};
   ax.extrapolate_linear = false;
-  // Beyond the table the vehicle is at rest relative to the ground: a = 0 after the last point.
-  if (ax.y.back() != 0.0) {
-    ax.x.push_back(ax.x.back() + 1e-6);
-    ax.y.push_back(0.0);
-  }
   p.ax_mps2 = std::move(ax);
   return p;
 }

@@ -173,6 +173,9 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
   d.steps = stats.steps;
   d.rhs_evaluations = stats.rhs_evaluations;
   d.belt_unconverged = stats.belt_unconverged;
+  d.jacobian_evaluations = stats.jacobian_evaluations;
+  d.error_test_failures = stats.error_test_failures;
+  d.convergence_failures = stats.convergence_failures;
   d.energy_dissipated_J = y[kIdxDissipated] - y0[kIdxDissipated];
   d.impulse_Ns = {y[kIdxImpulse] - y0[kIdxImpulse], y[kIdxImpulse + 1] - y0[kIdxImpulse + 1]};
   {

@@ -25,6 +25,9 @@ struct Diagnostics {
   long steps = 0;
   long rhs_evaluations = 0;
   long settle_steps = 0;
+  long jacobian_evaluations = 0;
+  long error_test_failures = 0;
+  long convergence_failures = 0;
   long belt_unconverged = 0;
   double wall_time_s = 0;
   double energy_dissipated_J = 0;   // joints and contacts (bookkeeping state)

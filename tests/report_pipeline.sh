@@ -1,0 +1,19 @@
+#!/bin/sh
+# CTest: a small simulate, sweep and optimize run through the psos executable, then the report of
+# each (tests/report_smoke.sh checks every listed file exists, is non-empty, and that report.html
+# references only existing files).
+#
+#   tests/report_pipeline.sh PSOS_EXE
+set -eu
+psos=$1
+here=$(cd "$(dirname "$0")" && pwd)
+cfg="$here/../configs"
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/psos_report_pipeline.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT INT TERM
+
+"$psos" simulate "$cfg/standard_case.json" -o "$tmp/sim" --set /solver/end_time_s=0.15 > /dev/null
+"$psos" sweep "$cfg/paper/fig4_speed.json" -o "$tmp/sweep" --jobs 2 \
+    --set '/load_cases/grid/0/values=[10,13.4]' 2> /dev/null
+"$psos" optimize "$cfg/optimize_small.json" -o "$tmp/opt" --jobs 2 \
+    --set '/stop/max_evaluations=4' 2> /dev/null
+sh "$here/report_smoke.sh" "$tmp/sim" "$tmp/sweep" "$tmp/opt"
