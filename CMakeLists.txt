@@ -19,7 +19,8 @@ find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
-set(PSOS_WARNINGS -Wall -Wextra -Wpedantic)
+# -Wno-array-bounds: GCC 12 reports false positives inside nlohmann::json's std::map at -O2.
+set(PSOS_WARNINGS -Wall -Wextra -Wpedantic -Wno-array-bounds)
 
 # Simulation core and criteria (src/sim): pure C++, no JSON below the config layer.
 file(GLOB PSOS_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp src/sim/criteria/*.cpp)
@@ -45,6 +46,7 @@ file(GLOB PSOS_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(psos ${PSOS_CLI_SOURCES})
 target_compile_options(psos PRIVATE ${PSOS_WARNINGS})
 target_link_libraries(psos PRIVATE psos_opt CLI11::CLI11)
+target_compile_definitions(psos PRIVATE PSOS_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 
 # Tests: one file per source file, all in one GoogleTest binary driven by CTest.
 enable_testing()
@@ -71,3 +73,6 @@ endif()
 # reproduction of the paper's figures.
 add_test(NAME ReportPipeline COMMAND sh ${CMAKE_SOURCE_DIR}/tests/report_pipeline.sh $<TARGET_FILE:psos>)
 set_tests_properties(ReportPipeline PROPERTIES TIMEOUT 600)
+add_test(NAME ReproducePaperQuick COMMAND bash ${CMAKE_SOURCE_DIR}/tests/reproduce_paper_quick.sh
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(ReproducePaperQuick PROPERTIES TIMEOUT 600)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -93,6 +94,19 @@ int cmd_check(const fs::path& file) {
   return kExitOk;
 }
 
+// The pictures are made by the Python/matplotlib tool (Debian's python3-matplotlib).
+int cmd_report(const fs::path& dir, const std::vector<std::string>& extra) {
+  if (!fs::is_directory(dir))
+    throw psos::InputError(fmt::format("{}: not a result folder", dir.string()));
+  const fs::path script = fs::path(PSOS_SCRIPTS_DIR) / "psos_report.py";
+  if (!fs::exists(script))
+    throw psos::InputError(fmt::format("{}: report tool not found", script.string()));
+  std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), dir.string());
+  for (const auto& a : extra) cmd += fmt::format(" '{}'", a);
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : kExitSimulationFailed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,6 +152,11 @@ int main(int argc, char** argv) {
   crit->add_option("--standard", standard, "CFC filter design: sae (J211-1) | iso (6487)")
       ->check(CLI::IsMember({"sae", "iso"}));
 
+  fs::path report_dir;
+  auto* report = app.add_subcommand("report", "plots and report.html of a result folder");
+  report->add_option("DIR", report_dir, "simulate, sweep or optimize result folder")->required();
+  report->allow_extras();  // further options go to scripts/psos_report.py as they are
+
   fs::path check_file;
   auto* check = app.add_subcommand("check", "validate a configuration or spec, run nothing");
   check->add_option("FILE", check_file, "configuration or study spec")->required();
@@ -152,6 +171,7 @@ int main(int argc, char** argv) {
   try {
     if (*sim) return cmd_simulate(config, out, sets);
     if (*check) return cmd_check(check_file);
+    if (*report) return cmd_report(report_dir, report->remaining());
     if (*crit) {
       copt.cfc = cfc;
       copt.standard = standard == "iso" ? psos::criteria::CfcStandard::kIso6487

@@ -55,8 +55,8 @@ struct JointParams {
   double friction_Nm = 0;                 // Coulomb level
   double friction_velocity_radps = 0.05;  // regularisation: tanh(phi'/v)
   double neutral_rad = 0;                 // phi0 (relative angle)
-  double stop_min_rad = -3;               // relative angle where the extension stop starts
-  double stop_max_rad = 3;                // relative angle where the flexion stop starts
+  double stop_min_rad = -3;               // relative angle where the lower stop starts
+  double stop_max_rad = 3;                // relative angle where the upper stop starts
   double stop_stiffness_Nm_per_rad = 0;   // reached after the ramp
   double stop_ramp_rad = 0.1;             // stiffness grows linearly over this angle
   double stop_damping_Nms_per_rad = 0;    // scaled with the stop's engagement
