@@ -123,20 +123,19 @@ int main(int argc, char** argv) {
   sim->add_option("-o,--output", out, "output folder (default: a new folder under results/)");
   sim->add_option("--set", sets, "override /json/pointer=VALUE (repeatable)");
 
+  // sweep and optimize take the same options.
   fs::path spec;
-  auto* sweep = app.add_subcommand("sweep", "run a configuration over a grid of load cases");
-  sweep->add_option("SPEC", spec, "sweep spec (JSON)")->required();
-  sweep->add_option("-o,--output", out, "output folder");
-  sweep->add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
-  sweep->add_option("--set", sets, "override /json/pointer=VALUE in the spec");
-  sweep->add_flag("--resume", resume, "continue the sweep in the output folder");
-
-  auto* optimize = app.add_subcommand("optimize", "optimize belt properties over load cases");
-  optimize->add_option("SPEC", spec, "optimization spec (JSON)")->required();
-  optimize->add_option("-o,--output", out, "output folder");
-  optimize->add_option("--jobs", jobs, "threads")->check(CLI::Range(1, 256));
-  optimize->add_flag("--resume", resume, "continue the study in the output folder");
-  optimize->add_option("--set", sets, "override /json/pointer=VALUE in the spec");
+  auto add_study = [&](const char* name, const char* help) {
+    auto* cmd = app.add_subcommand(name, help);
+    cmd->add_option("SPEC", spec, "study spec (JSON)")->required();
+    cmd->add_option("-o,--output", out, "output folder (default: a new folder under results/)");
+    cmd->add_option("--jobs", jobs, "threads for the load cases")->check(CLI::Range(1, 256));
+    cmd->add_flag("--resume", resume, "continue the study in the output folder");
+    cmd->add_option("--set", sets, "override /json/pointer=VALUE in the spec (repeatable)");
+    return cmd;
+  };
+  auto* sweep = add_study("sweep", "run configurations over a grid of load cases");
+  auto* optimize = add_study("optimize", "optimize belt properties over load cases");
 
   psos::criteria::CriteriaOptions copt;
   std::string cfc = "auto", standard = "sae";
