@@ -197,7 +197,8 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       f.strain_rate[j] = v;
       f.b[j] = 0.0;
       if (strain[j] <= 0) continue;  // slack: no force at all
-      // Webbing carries tension only; in the permanent set of its unloading branch it is loose.
+      // Webbing carries tension only; in the permanent set of its unloading branch it is loose
+      // and carries only the regularising force.
       const double phys = el_b[j] + rate_force(law, v);
       const bool taut = el_b[j] > 0 && phys > 0;
       f.b[j] = (taut ? phys : 0.0) + law.regularization_damping * v;
@@ -323,13 +324,17 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       // more than 1 micrometre per second to stick.
       const double fin = f.b[k], fout = f.b[k + 1], tol = 1e-2 + 1e-9 * (fin + fout);
       const double v = x[kG12 + k], v_tol = 1e-6;
+      // Only webbing with elastic tension pulls webbing across a gliding point: a slack segment,
+      // or one in the permanent set of its unloading branch, carries at most the regularising
+      // force and cannot draw webbing out of its neighbour (no spurious circulation).
+      const bool pull_in = el_b[k] > 0, pull_out = el_b[k + 1] > 0;
       GlideMode m = mode[k];
       if (mode[k] == GlideMode::kStick) {
-        if (fin > capstan[k] * fout + tol) m = GlideMode::kSlipForward;
-        else if (fout > capstan[k] * fin + tol) m = GlideMode::kSlipBackward;
-      } else if (mode[k] == GlideMode::kSlipForward && (v < -v_tol || fin <= tol)) {
+        if (fin > capstan[k] * fout + tol && pull_in) m = GlideMode::kSlipForward;
+        else if (fout > capstan[k] * fin + tol && pull_out) m = GlideMode::kSlipBackward;
+      } else if (mode[k] == GlideMode::kSlipForward && (v < -v_tol || !pull_in)) {
         m = GlideMode::kStick;  // reversed, or no tension to pull webbing into b(k)
-      } else if (mode[k] == GlideMode::kSlipBackward && (v > v_tol || fout <= tol)) {
+      } else if (mode[k] == GlideMode::kSlipBackward && (v > v_tol || !pull_out)) {
         m = GlideMode::kStick;
       }
       if (m != mode[k]) ok = false;

@@ -39,7 +39,17 @@ std::map<std::string, double> compute_metrics(const Model& model, const TimeSeri
   m["shoulder_belt_force_peak_kN"] = fb1[ipk] / 1000.0;
   m["shoulder_belt_force_peak_time_ms"] = t[ipk] * 1000.0;
   m["lap_belt_force_peak_kN"] = max_of(ts.at("F_b4_N")) / 1000.0;
-  m["shoulder_belt_elongation_peak_pct"] = 100.0 * max_of(ts.at("strain_b1"));
+  // Elongation: the peak engineering strain of b1 while it carries load (F_b1 above 5 % of its
+  // peak). Unloaded webbing in the permanent set has a purely geometric strain that says nothing
+  // about the belt (docs/model.md).
+  {
+    const auto& strain = ts.at("strain_b1");
+    double peak = 0;
+    for (std::size_t i = 0; i < strain.size(); ++i)
+      if (fb1[i] > 0.05 * fb1[ipk]) peak = std::max(peak, strain[i]);
+    m["shoulder_belt_elongation_peak_pct"] = 100.0 * peak;
+    m["shoulder_belt_strain_peak_pct"] = 100.0 * max_of(strain);  // over the whole run
+  }
   m["chest_deflection_peak_mm"] = 1000.0 * max_of(ts.at("defl_c1_m"));
   m["belt_energy_dissipated_J"] = belt_energy_dissipated_J;
 

@@ -1,0 +1,162 @@
+// The standard case (configs/standard_case.json: 13.4 m/s, 50th-percentile male, standard belt)
+// against MODEL.md section 6: plausibility bands, momentum balance, convergence in the solver
+// tolerance and agreement of the two integrators; and the viscous belt of the paper's fig. 4.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "sim/simulate.hpp"
+#include "test_support.hpp"
+
+namespace psos {
+namespace {
+
+// One run of each configuration per test binary.
+const SimulationResult& standard_result() {
+  static const SimulationResult r = simulate(test::load_config("standard_case.json"));
+  return r;
+}
+const SimulationResult& viscous_result() {
+  static const SimulationResult r = simulate(test::load_config("viscous_belt.json"));
+  return r;
+}
+
+double metric(const SimulationResult& r, const std::string& name) {
+  const auto it = r.metrics.find(name);
+  EXPECT_NE(it, r.metrics.end()) << "no metric " << name;
+  return it == r.metrics.end() ? std::nan("") : it->second;
+}
+
+double peak(const SimulationResult& r, const std::string& column) {
+  const auto& v = r.series.at(column);
+  return *std::max_element(v.begin(), v.end());
+}
+
+void expect_in_band(const SimulationResult& r, const std::string& name, double lo, double hi) {
+  const double v = metric(r, name);
+  std::printf("  %-36s %10.4f  band [%g, %g], margin %.4g\n", name.c_str(), v, lo, hi,
+              std::min(v - lo, hi - v));
+  EXPECT_GE(v, lo) << name;
+  EXPECT_LE(v, hi) << name;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Regression: the standard case stays inside every band of MODEL.md section 6 (published belted
+// sled and barrier tests), and equations (1) hold along the whole run.
+TEST(StandardCase, StaysInsideEveryBandOfModelSection6) {
+  const SimulationResult& r = standard_result();
+  expect_in_band(r, "shoulder_belt_force_peak_kN", 6.0, 10.0);
+  expect_in_band(r, "lap_belt_force_peak_kN", 4.0, 9.0);
+  EXPECT_LT(metric(r, "lap_belt_force_peak_kN"), metric(r, "shoulder_belt_force_peak_kN"));
+  expect_in_band(r, "head_accel_peak_g", 40.0, 90.0);
+  expect_in_band(r, "hic36", 400.0, 1000.0);
+  expect_in_band(r, "chest_deflection_peak_mm", 25.0, 60.0);
+  expect_in_band(r, "shoulder_belt_force_peak_time_ms", 50.0, 90.0);
+  expect_in_band(r, "head_excursion_peak_m", 0.3, 0.65);
+  std::printf(
+      "  belt residual max %.3g N at %.4f s, %ld unconverged belt solves, %ld steps, "
+      "%.3f s wall\n",
+      r.diagnostics.belt_residual_max_N, r.diagnostics.belt_residual_max_time_s,
+      r.diagnostics.belt_unconverged, r.diagnostics.steps, r.diagnostics.wall_time_s);
+  EXPECT_LT(r.diagnostics.belt_residual_max_N, 1e-6);
+}
+
+// With 20 mm of slack the belt carries nothing at t = 0: the crash starts from rest, the torso
+// has not yet taken the slack up.
+TEST(StandardCase, BeltCarriesNoForceBeforeTheSlackIsTakenUp) {
+  const TimeSeries& s = standard_result().series;
+  for (const char* c : {"F_b1_N", "F_b2_N", "F_b3_N", "F_b4_N", "F_b5_N", "F_a1_N", "F_a2_N",
+                        "F_a3_N", "F_c1_N", "F_c2_N", "F_c3_N"})
+    EXPECT_EQ(s.at(c).front(), 0.0) << c;
+  for (int j = 1; j <= 5; ++j) EXPECT_LT(s.at("strain_b" + std::to_string(j)).front(), 0.0);
+}
+
+// Momentum: in the vehicle frame V, which translates with a_V(t) but does not rotate (no pitch in
+// this pulse), Newton's law for the occupant's mass centre holds exactly with the d'Alembert load
+// -m a_V: m dv/dt = F_belt + F_vehicle contacts + m g - m a_V. Joint torques and limb-on-limb
+// contacts are internal and cancel. So over the run
+//   momentum_change (relative to V) = impulse (belt + vehicle contacts) + body_load_impulse
+// exactly, and equally in the ground frame (m dv_V = m a_V dt moves to the left side). The only
+// error is the integrator's: the impulse is a state integrated along the same trajectory, the mass
+// centre velocity comes from the final state. Tolerance 1 % of the momentum change (the brief),
+// which is ~3 % of the impulses' size; the error measured is ~1e-4 of it.
+TEST(StandardCase, ImpulseOfBeltSeatAndBodyLoadsEqualsTheMomentumChange) {
+  const Diagnostics& d = standard_result().diagnostics;
+  for (int i = 0; i < 2; ++i) {
+    const double impulse = d.impulse_Ns[i] + d.body_load_impulse_Ns[i];
+    const double dp = d.momentum_change_Ns[i];
+    std::printf(
+        "  %c: impulse %.4f + body load %.4f = %.4f N s, momentum change %.4f N s, "
+        "error %.3g N s (%.2e of the change)\n",
+        i == 0 ? 'x' : 'z', d.impulse_Ns[i], d.body_load_impulse_Ns[i], impulse, dp, impulse - dp,
+        (impulse - dp) / std::abs(dp));
+    EXPECT_GT(std::abs(dp), 10.0);  // a real momentum change, not a balance of zeros
+    EXPECT_NEAR(impulse, dp, 1e-2 * std::abs(dp)) << (i == 0 ? "x" : "z");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Convergence (MODEL.md section 6: halving the tolerance changes the peak belt forces by less
+// than 0.5 %): a tenfold tighter rtol, a stricter test than halving.
+TEST(StandardCase, TenfoldTighterToleranceChangesPeakBeltForcesByLessThanHalfAPercent) {
+  const SimulationResult& base = standard_result();
+  const Model model = test::load_config("standard_case.json");
+  const std::string tight = "/solver/rtol=" + std::to_string(model.solver.rtol / 10);
+  const SimulationResult fine = simulate(test::load_config("standard_case.json", {tight}));
+  for (const char* c : {"F_b1_N", "F_b4_N"}) {
+    const double a = peak(base, c), b = peak(fine, c);
+    std::printf("  %s peak: rtol %g %.3f N, rtol %g %.3f N, change %.2e\n", c, model.solver.rtol, a,
+                model.solver.rtol / 10, b, b / a - 1);
+    EXPECT_NEAR(b / a, 1.0, 5e-3) << c;
+  }
+}
+
+// The fixed-step RK4 baseline agrees with CVODE. RK4 needs steps below the 0.2 ms time constant
+// of the belt's regularisation (docs/model.md): at 1e-5 s it takes 20000 steps (about 2 s here).
+// Tolerance 1 % (the brief).
+TEST(StandardCase, Rk4AndCvodeAgreeOnPeakBeltForces) {
+  const SimulationResult& cvode = standard_result();
+  const auto start = std::chrono::steady_clock::now();
+  const SimulationResult rk4 = simulate(
+      test::load_config("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=1e-5"}));
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(rk4.diagnostics.steps, 20000);  // the crash phase ran with RK4 at 1e-5 s
+  for (const char* c : {"F_b1_N", "F_b4_N"}) {
+    const double a = peak(cvode, c), b = peak(rk4, c);
+    std::printf("  %s peak: CVODE %.3f N, RK4 %.3f N, difference %.2e (RK4 %.2f s)\n", c, a, b,
+                b / a - 1, wall);
+    EXPECT_NEAR(b / a, 1.0, 1e-2) << c;
+  }
+  EXPECT_LT(rk4.diagnostics.belt_residual_max_N, 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The strain-rate dependent belt (the paper's "improved system", fig. 4 and 6): calibrated to stay
+// close to the standard belt at 13.4 m/s (within 10 %), it stretches less and dissipates more.
+TEST(ViscousBelt, CloseToTheStandardBeltAtStandardSpeedWithLessElongationAndMoreDissipation) {
+  const SimulationResult& s = standard_result();
+  const SimulationResult& v = viscous_result();
+  const double f_s = metric(s, "shoulder_belt_force_peak_kN"),
+               f_v = metric(v, "shoulder_belt_force_peak_kN");
+  const double e_s = metric(s, "shoulder_belt_elongation_peak_pct"),
+               e_v = metric(v, "shoulder_belt_elongation_peak_pct");
+  const double w_s = metric(s, "belt_energy_dissipated_J"),
+               w_v = metric(v, "belt_energy_dissipated_J");
+  std::printf(
+      "  peak F_b1 standard %.3f kN, viscous %.3f kN (%+.2f %%); elongation %.3f %% vs "
+      "%.3f %%; belt energy dissipated %.1f J vs %.1f J\n",
+      f_s, f_v, 100 * (f_v / f_s - 1), e_s, e_v, w_s, w_v);
+  EXPECT_NEAR(f_v / f_s, 1.0, 0.10);
+  EXPECT_LT(e_v, e_s);
+  EXPECT_GT(w_v, w_s);
+  EXPECT_LT(v.diagnostics.belt_residual_max_N, 1e-6);
+}
+
+}  // namespace
+}  // namespace psos
