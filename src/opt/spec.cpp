@@ -23,7 +23,11 @@ const std::vector<std::string>& known_metrics() {
       "hic15",                            "hic36",
       "chest_deflection_peak_mm",         "chest_accel_3ms_g",
       "head_excursion_peak_m",            "shoulder_belt_force_peak_time_ms",
-      "belt_energy_dissipated_J"};
+      "belt_energy_dissipated_J",
+      // Further metrics of PSOS's summary.json (src/sim/metrics.cpp).
+      "shoulder_belt_strain_peak_pct",    "chest_accel_peak_g",
+      "chest_accel_3ms_contiguous_g",     "vc_peak_mps",
+      "hpoint_excursion_peak_m",          "belt_residual_max_N"};
   return names;
 }
 
