@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "sim/element_law.hpp"
@@ -221,12 +219,6 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     }
     return f;
   };
-  auto force_level = [](const Forces& f) {
-    double m = 0;
-    for (double v : f.b) m = std::max(m, std::abs(v));
-    for (double v : f.c) m = std::max(m, std::abs(v));
-    return m;
-  };
   // Equations (1): equilibrium along the elements at B1..B6, then the gliding points.
   std::array<double, 4> capstan{};
   for (int k = 0; k < 4; ++k) capstan[k] = std::exp(belt.friction[k] * g.wrap[k]);
@@ -314,8 +306,10 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     return r;
   };
   // A mode is consistent if its equations hold and its glide rates and force ratios agree with it.
-  auto consistent = [&](const BeltVector& x, const BeltVector& r,
-                        const std::array<GlideMode, 4>& mode, std::array<GlideMode, 4>* next) {
+  // The modes are what must agree; the residual of the final solve is reported, not tested here
+  // (Newton can stall a few millinewtons short at the kinks of clipped laws).
+  auto consistent = [&](const BeltVector& x, const std::array<GlideMode, 4>& mode,
+                        std::array<GlideMode, 4>* next) {
     const Forces f = forces(x, false);
     bool ok = true;
     for (int k = 0; k < 4; ++k) {
@@ -340,10 +334,6 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       if (m != mode[k]) ok = false;
       if (next) (*next)[k] = m;
     }
-    // The modes are what must agree; the residual of the final solve is reported, not tested
-    // here (Newton can stall a few millinewtons short at the kinks of clipped laws).
-    (void)r;
-    (void)force_level;
     return ok;
   };
 
@@ -357,13 +347,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     x.setZero();
     r = newton(x, mode);
     std::array<GlideMode, 4> next;
-    settled = consistent(x, r, mode, &next);
-    if (std::getenv("PSOS_BELT_DEBUG2")) {
-      const Forces fd = forces(x, false);
-      std::fprintf(stderr, "pass %d settled %d res %.3g modes %d %d %d %d -> %d %d %d %d Fb %.3g %.3g %.3g %.3g %.3g g' %.3g %.3g %.3g %.3g\n", pass, settled, r.cwiseAbs().maxCoeff(),
-        (int)mode[0], (int)mode[1], (int)mode[2], (int)mode[3], (int)next[0], (int)next[1], (int)next[2], (int)next[3],
-        fd.b[0], fd.b[1], fd.b[2], fd.b[3], fd.b[4], x[6], x[7], x[8], x[9]);
-    }
+    settled = consistent(x, mode, &next);
     if (!settled) mode = next;
   }
   // Rarely the iteration cycles (for instance when clipped forces make rows insensitive): then
@@ -378,7 +362,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
         m[k] = static_cast<GlideMode>(c % 3 - 1);
       BeltVector xc = BeltVector::Zero();
       const BeltVector rc = newton(xc, m);
-      const bool ok = consistent(xc, rc, m, nullptr);
+      const bool ok = consistent(xc, m, nullptr);
       const double score = rc.cwiseAbs().maxCoeff() + (ok ? 0.0 : 1e12);
       if (score < best) {
         best = score;
@@ -391,13 +375,6 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     mode = best_mode;
     x = best_x;
     r = best_r;
-    if (std::getenv("PSOS_BELT_DEBUG")) {
-      const Forces fd = forces(x, false);
-      std::fprintf(stderr, "belt unsettled: settled=%d res=%.3g modes %d %d %d %d\n  Fb %.4g %.4g %.4g %.4g %.4g el_b %.4g %.4g %.4g %.4g %.4g strain %.4g %.4g %.4g %.4g %.4g\n  x %.4g %.4g %.4g %.4g %.4g %.4g g' %.4g %.4g %.4g %.4g\n",
-        settled, best, (int)mode[0], (int)mode[1], (int)mode[2], (int)mode[3], fd.b[0], fd.b[1], fd.b[2], fd.b[3], fd.b[4],
-        el_b[0], el_b[1], el_b[2], el_b[3], el_b[4], strain[0], strain[1], strain[2], strain[3], strain[4],
-        x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]);
-    }
   }
 
   // Outputs.

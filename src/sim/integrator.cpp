@@ -206,7 +206,10 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       sunrealtype tret = 0;
       const int flag = CVode(cv.mem(), tstop, cv.y(), &tret, CV_ONE_STEP);
       if (flag < 0) throw_cvode_failure(cv, flag, data);
-      ++stats.steps;
+      // One-step mode bypasses CVODE's own step limit: /solver/max_steps is enforced here.
+      if (++stats.steps > sp.max_steps)
+        throw SimulationError(fmt::format("t = {:.6f} s: more than /solver/max_steps = {} steps",
+                                          tret, sp.max_steps));
       t = tret;
       // Accepted step: update the history from the state at its end, then the outputs.
       Eigen::Map<StateVector> ym(N_VGetArrayPointer(cv.y()));
