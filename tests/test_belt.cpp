@@ -56,7 +56,7 @@ struct BeltRig {
       const BeltSolution s = solve();
       residual_max_N = std::max(residual_max_N, s.residual_max_N);
       unconverged += s.converged ? 0 : 1;
-      update_belt_history(s, u, history);
+      update_belt_history(s.strain, u, history);
       u += kDt * s.u_dot;
       for (int c = 0; c < 3; ++c) p_VC[c] += kDt * v_VC[c];
     }

@@ -402,12 +402,30 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   return sol;
 }
 
-void update_belt_history(const BeltSolution& s, const BeltVector& u, BeltHistory& h) {
+std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
+                                   const std::array<Vec2, 3>& p_VC,
+                                   const std::array<double, 3>& theta_C, const BeltVector& u) {
+  const std::array<Vec2, 4> n_ref = {rotate(theta_C[0], fit.n_ref_local[0]),
+                                     rotate(theta_C[1], fit.n_ref_local[1]), fit.n_ref_local[2],
+                                     rotate(theta_C[2], fit.n_ref_local[3])};
+  const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
+  const std::array<double, 5> rest = {fit.length_m[0] + u[kG12],
+                                      fit.length_m[1] - u[kG12] + u[kG23],
+                                      fit.length_m[2] - u[kG23] + u[kG34],
+                                      fit.length_m[3] - u[kG34] + u[kG45],
+                                      fit.length_m[4] - u[kG45]};
+  std::array<double, 5> strain{};
+  for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;
+  return strain;
+}
+
+void update_belt_history(const std::array<double, 5>& strain, const BeltVector& u,
+                         BeltHistory& h) {
   for (int i = 0; i < 3; ++i) {
     h.anchor_max[i] = std::max(h.anchor_max[i], u[kDa1 + i]);
     h.body_max[i] = std::max(h.body_max[i], u[kDc1 + i]);
   }
-  for (int j = 0; j < 5; ++j) h.strain_max[j] = std::max(h.strain_max[j], s.strain[j]);
+  for (int j = 0; j < 5; ++j) h.strain_max[j] = std::max(h.strain_max[j], strain[j]);
 }
 
 }  // namespace psos

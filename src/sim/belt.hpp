@@ -66,7 +66,13 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
                         const std::array<double, 3>& theta_C, const BeltVector& u);
 
-/// Updates the history after an accepted step.
-void update_belt_history(const BeltSolution& s, const BeltVector& u, BeltHistory& history);
+/// Strains of b1..b5 for the state u (geometry only, no solve).
+std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
+                                   const std::array<Vec2, 3>& p_VC,
+                                   const std::array<double, 3>& theta_C, const BeltVector& u);
+
+/// Updates the history after an accepted step from the webbing strains and the state u.
+void update_belt_history(const std::array<double, 5>& strain, const BeltVector& u,
+                         BeltHistory& history);
 
 }  // namespace psos

@@ -506,7 +506,7 @@ void read_solver(Node n, Model& m) {
   s.step_s = n.number_or("step_s", 1e-5, Range{1e-8, 1e-2, false});
   s.max_step_s = n.number_or("max_step_s", 5e-4, Range{1e-7, 0.1, false});
   s.end_time_s = n.number_or("end_time_s", 0.2, Range{1e-4, 10, false});
-  s.max_steps = n.integer_or("max_steps", 2000000, 10, 100000000);
+  s.max_steps = n.integer_or("max_steps", 20000, 10, 100000000);
   s.settle_time_s = n.number_or("settle_time_s", 0.4, Range{0, 10, false});
   n.finish();
 }

@@ -165,7 +165,35 @@ void update_history(const Evaluation& ev, const StateVector& y, History& history
     if (ev.contacts[c].active)
       history.contact_depth_max[c] =
           std::max(history.contact_depth_max[c], ev.contacts[c].geometry.depth_m);
-  update_belt_history(ev.belt, y.segment<kBeltUnknowns>(kIdxBelt), history.belt);
+  update_belt_history(ev.belt.strain, y.segment<kBeltUnknowns>(kIdxBelt), history.belt);
+}
+
+void update_history(const Model& model, const RunSetup& setup, const StateVector& y,
+                    History& history) {
+  Kinematics kin;
+  forward_kinematics(model, y.segment<kNumDof>(kIdxQ), VecN::Zero(), kin);
+  if (model.contacts_enabled)
+    for (std::size_t c = 0; c < model.contacts.size(); ++c) {
+      const ContactPair& pair = model.contacts[c];
+      const ContactGeometry g =
+          ellipse_segment_contact(world_ellipse(model.ellipses[pair.ellipse], kin),
+                                  world_surface(model.surfaces[pair.surface], kin));
+      if (g.kind != ContactKind::kNone && g.depth_m > 0)
+        history.contact_depth_max[c] = std::max(history.contact_depth_max[c], g.depth_m);
+    }
+  const BeltVector u = y.segment<kBeltUnknowns>(kIdxBelt);
+  std::array<double, 5> strain{};
+  if (setup.belt_active) {
+    std::array<Vec2, 3> p_VC;
+    std::array<double, 3> theta_C;
+    for (int i = 0; i < 3; ++i) {
+      const int seg = model.belt.c_segment[i];
+      p_VC[i] = kin.point(seg, model.belt.c_m[i]);
+      theta_C[i] = kin.theta[seg];
+    }
+    strain = belt_strains(model.belt, setup.belt_fit, p_VC, theta_C, u);
+  }
+  update_belt_history(strain, u, history.belt);
 }
 
 double mechanical_energy(const Model& model, const StateVector& y) {

@@ -64,6 +64,10 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
 
 /// Updates the history from an evaluation at the end of an accepted step.
 void update_history(const Evaluation& ev, const StateVector& y, History& history);
+/// The same from the state alone (positions only, no forces): what an integrator calls after an
+/// accepted step when it has no evaluation at the step's end.
+void update_history(const Model& model, const RunSetup& setup, const StateVector& y,
+                    History& history);
 
 /// Mechanical energy without pulse: kinetic + gravity + joint springs and stops + elastic contact
 /// energy on the loading curves (for conservation tests).

@@ -49,6 +49,10 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     StateVector yd;
     evaluate(*d->model, *d->setup, *d->history, t, ym, d->ev, yd);
     ++d->stats->rhs_evaluations;
+    // Every evaluation counts for the belt diagnostics, trial states of the integrator included
+    // (an upper bound of the residual at the accepted steps).
+    d->stats->record(d->ev);
+    if (!d->ev.belt.converged) ++d->stats->belt_unconverged;
     if (!yd.allFinite()) {
       int bad = 0;
       for (int i = 0; i < kStateSize; ++i)
@@ -212,11 +216,8 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
                                           tret, sp.max_steps));
       t = tret;
       // Accepted step: update the history from the state at its end, then the outputs.
-      Eigen::Map<StateVector> ym(N_VGetArrayPointer(cv.y()));
-      evaluate(model, setup, history, t, ym, ev, yd);
-      stats.record(ev);
-      if (!ev.belt.converged) ++stats.belt_unconverged;
-      update_history(ev, ym, history);
+      const StateVector ym = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
+      update_history(model, setup, ym, history);
       emit_until(t);
     }
     if (tstop < t1) check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");

@@ -148,7 +148,7 @@ struct SolverParams {
   double step_s = 1e-5;          // RK4
   double max_step_s = 5e-4;      // CVODE
   double end_time_s = 0.2;
-  int max_steps = 2000000;
+  int max_steps = 20000;
   double settle_time_s = 0.4;    // pre-simulation under gravity for the settled posture; 0: none
 };
 
