@@ -98,6 +98,19 @@ constexpr std::array<int, 4> kNodeUnknown = {kDc1, kDc2, kDa2, kDc3};
 // Size of the forces in a residual vector, for relative tolerances.
 double force_scale(const BeltVector& r) { return r.cwiseAbs().maxCoeff(); }
 
+// Unstretched lengths of b1..b5: webbing gliding past B(k+1) leaves b(k+1) and enters b(k).
+std::array<double, 5> rest_lengths(const BeltFit& fit, const BeltVector& u) {
+  return {fit.length_m[0] + u[kG12], fit.length_m[1] - u[kG12] + u[kG23],
+          fit.length_m[2] - u[kG23] + u[kG34], fit.length_m[3] - u[kG34] + u[kG45],
+          fit.length_m[4] - u[kG45]};
+}
+
+// The fit's outward element directions in the vehicle frame for the current segment angles.
+std::array<Vec2, 4> reference_directions(const BeltFit& fit, const std::array<double, 3>& theta_C) {
+  return {rotate(theta_C[0], fit.n_ref_local[0]), rotate(theta_C[1], fit.n_ref_local[1]),
+          fit.n_ref_local[2], rotate(theta_C[2], fit.n_ref_local[3])};
+}
+
 }  // namespace
 
 BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
@@ -116,9 +129,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
                         const std::array<double, 3>& theta_C, const BeltVector& u) {
   BeltSolution sol;
-  const std::array<Vec2, 4> n_ref = {rotate(theta_C[0], fit.n_ref_local[0]),
-                                     rotate(theta_C[1], fit.n_ref_local[1]), fit.n_ref_local[2],
-                                     rotate(theta_C[2], fit.n_ref_local[3])};
+  const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
   // Position stage: geometry, and its sensitivities to the node unknowns and to the motion of
   // the torso points (forward differences of the exact geometry, warm-started from it).
   const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
@@ -138,11 +149,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     const Geometry gp = compute_geometry(belt, cp, u, &n_ref, &g);
     for (int j = 0; j < 5; ++j) len_rate0[j] = (gp.len[j] - g.len[j]) / h_t;
   }
-  const std::array<double, 5> rest = {fit.length_m[0] + u[kG12],
-                                      fit.length_m[1] - u[kG12] + u[kG23],
-                                      fit.length_m[2] - u[kG23] + u[kG34],
-                                      fit.length_m[3] - u[kG34] + u[kG45],
-                                      fit.length_m[4] - u[kG45]};
+  const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;
   const std::array<double, 3> da = {u[kDa1], u[kDa2], u[kDa3]};
@@ -405,15 +412,9 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
 std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
                                    const std::array<Vec2, 3>& p_VC,
                                    const std::array<double, 3>& theta_C, const BeltVector& u) {
-  const std::array<Vec2, 4> n_ref = {rotate(theta_C[0], fit.n_ref_local[0]),
-                                     rotate(theta_C[1], fit.n_ref_local[1]), fit.n_ref_local[2],
-                                     rotate(theta_C[2], fit.n_ref_local[3])};
+  const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
   const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
-  const std::array<double, 5> rest = {fit.length_m[0] + u[kG12],
-                                      fit.length_m[1] - u[kG12] + u[kG23],
-                                      fit.length_m[2] - u[kG23] + u[kG34],
-                                      fit.length_m[3] - u[kG34] + u[kG45],
-                                      fit.length_m[4] - u[kG45]};
+  const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;
   return strain;
