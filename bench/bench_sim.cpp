@@ -18,8 +18,7 @@ void BM_RhsUnbelted(benchmark::State& state) {
   const psos::Model model = load("unbelted.json");
   psos::StateVector y = psos::settle(model);
   for (int i = psos::kIdxQd; i < psos::kIdxBelt; ++i) y[i] = 0.3 * ((i % 3) - 1);
-  psos::History h;
-  h.contact_depth_max.assign(model.contacts.size(), 0.0);
+  psos::History h = psos::fresh_history(model);
   psos::RunSetup setup;
   psos::Evaluation ev;
   psos::StateVector yd;

@@ -182,6 +182,18 @@ def fmt_short(v, digits=4):
     return text
 
 
+def panel_grid(n, ncols, panel_w, panel_h, extra_h):
+    """A figure with n panels in rows of ncols (panel_w x panel_h inches each, extra_h inches for
+    titles and legends); unused panels of the last row are hidden. Returns (fig, axes[:n])."""
+    nrows = int(math.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(panel_w * ncols, panel_h * nrows + extra_h),
+                             squeeze=False)
+    flat = list(axes.flat)
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    return fig, flat[:n]
+
+
 def to_float(text):
     try:
         return float(text)
@@ -1259,11 +1271,9 @@ def report_sweep(rep, src, args):
         keys = [k for k in keys if any(np.isfinite(to_float(r.get(k))) for r in ok_rows)]
         if not keys:
             return
-        nrows = int(math.ceil(len(keys) / ncols))
-        fig, axes = plt.subplots(nrows, ncols, figsize=(5.0 * ncols, 3.6 * nrows + 0.9),
-                                 squeeze=False)
+        fig, axes = panel_grid(len(keys), ncols, 5.0, 3.6, 0.9)
         handles = {}
-        for ax, key in zip(axes.flat, keys):
+        for ax, key in zip(axes, keys):
             for n, g in enumerate(groups):
                 pts = sorted((xpos[id(r)], to_float(r.get(key))) for r in ok_rows
                              if group_of(r) == g)
@@ -1298,8 +1308,6 @@ def report_sweep(rep, src, args):
             else:
                 standard_marker(ax, xp, list(xpos.values()))
             ax.set_xlabel(x_label, fontsize=9)
-        for ax in list(axes.flat)[len(keys):]:
-            ax.set_visible(False)
         if failed:
             h = plt.Line2D([], [], marker="x", color="red", linestyle="none")
             handles[f"failed case ({len(failed)}, not plotted)"] = h
@@ -1553,11 +1561,8 @@ def report_optimize(rep, src, args):
 
     # --- Constraints.
     if constraints:
-        ncols = min(2, len(constraints))
-        nrows = int(math.ceil(len(constraints) / ncols))
-        fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.8 * nrows + 0.3),
-                                 squeeze=False)
-        for ax, c in zip(axes.flat, constraints):
+        fig, axes = panel_grid(len(constraints), min(2, len(constraints)), 6.2, 3.8, 0.3)
+        for ax, c in zip(axes, constraints):
             v = np.array([to_float(r[c]) for r in rows])
             lim = robust_limits(v[~failed])
             if lim is not None and c in bounds:
@@ -1601,8 +1606,6 @@ def report_optimize(rep, src, args):
                            metric_info(metric)[0] if metric else c) +
                           (f" ({unit})" if unit else ""), fontsize=9)
             ax.legend(loc="best", fontsize=8)
-        for ax in list(axes.flat)[len(constraints):]:
-            ax.set_visible(False)
         fig.tight_layout()
         rep.save(fig, "opt_constraints", "Constraints per evaluation",
                  "The aggregated metric of each constraint per evaluation with its bound (red "
@@ -1610,11 +1613,8 @@ def report_optimize(rep, src, args):
 
     # --- Design variables.
     if design:
-        ncols = min(2, len(design))
-        nrows = int(math.ceil(len(design) / ncols))
-        fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.4 * nrows + 0.3),
-                                 squeeze=False)
-        for ax, p in zip(axes.flat, design):
+        fig, axes = panel_grid(len(design), min(2, len(design)), 6.2, 3.4, 0.3)
+        for ax, p in zip(axes, design):
             v = np.array([to_float(r[p]) for r in rows])
             ax.plot(ev, v, color="0.6", linewidth=0.8, zorder=1)
             for mask, mk, col, lab in ((feas, "o", "C2", "feasible"),
@@ -1632,8 +1632,6 @@ def report_optimize(rep, src, args):
             evaluation_axis(ax, ev)
             ax.set_ylabel("value (config units)", fontsize=9)
             ax.legend(loc="best", fontsize=8)
-        for ax in list(axes.flat)[len(design):]:
-            ax.set_visible(False)
         fig.tight_layout()
         rep.save(fig, "opt_design", "Design variables per evaluation",
                  "Where the optimizer looked: each design variable (named by its JSON pointer in "
@@ -1646,13 +1644,10 @@ def report_optimize(rep, src, args):
             case, _, metric = c.rpartition(":")
             by_metric.setdefault(metric, []).append((case, c))
         ms = list(by_metric)
-        ncols = min(2, len(ms))
-        nrows = int(math.ceil(len(ms) / ncols))
-        fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.8 * nrows + 0.8),
-                                 squeeze=False)
+        fig, axes = panel_grid(len(ms), min(2, len(ms)), 6.2, 3.8, 0.8)
         handles = {}
         total_off = 0
-        for ax, m in zip(axes.flat, ms):
+        for ax, m in zip(axes, ms):
             allv = np.concatenate([[to_float(r[c]) for r in rows] for _, c in by_metric[m]])
             lim = robust_limits(allv)
             off = 0
@@ -1672,8 +1667,6 @@ def report_optimize(rep, src, args):
         if total_off:
             handles["off scale (value written beside)"] = plt.Line2D(
                 [], [], marker="^", color="0.35", linestyle="none")
-        for ax in list(axes.flat)[len(ms):]:
-            ax.set_visible(False)
         fh = fig.get_figheight()
         rows_l = math.ceil(len(handles) / 5)
         fig.legend(list(handles.values()), list(handles.keys()), loc="upper center",

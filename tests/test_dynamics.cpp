@@ -146,8 +146,7 @@ EnergyRun run_energy(const Model& model, const StateVector& y0, double t_end, do
   RunSetup setup;
   setup.pulse_active = false;
   setup.belt_active = false;
-  History history;
-  history.contact_depth_max.assign(model.contacts.size(), 0.0);
+  History history = fresh_history(model);
   EnergyRun run;
   run.E0 = mechanical_energy(model, y0);
   const OutputFn out = [&](double, const StateVector& y, const Evaluation& ev) {
@@ -331,8 +330,7 @@ TEST(Dynamics, SettledOccupantIsCarriedByTheInterior) {
   RunSetup setup;
   setup.pulse_active = false;
   setup.belt_active = false;
-  History history;
-  history.contact_depth_max.assign(model.contacts.size(), 0.0);
+  History history = fresh_history(model);
   Evaluation ev;
   StateVector yd;
   evaluate(model, setup, history, 0.0, y, ev, yd);

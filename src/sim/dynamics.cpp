@@ -19,6 +19,12 @@ const char* state_name(int i) {
   return i >= 0 && i < kStateSize ? names[i] : "?";
 }
 
+History fresh_history(const Model& model) {
+  History h;
+  h.contact_depth_max.assign(model.contacts.size(), 0.0);
+  return h;
+}
+
 VecN initial_coordinates(const Model& model) {
   VecN q = VecN::Zero();
   q[0] = model.hpoint_m.x();
@@ -51,6 +57,17 @@ std::array<Vec2, kNumSegments> com_accelerations(const Model& model, const Kinem
   }
   (void)model;
   return a_cm;
+}
+
+BeltBodyPoints belt_body_points(const Model& model, const Kinematics& kin) {
+  BeltBodyPoints c;
+  for (int i = 0; i < 3; ++i) {
+    const int seg = model.belt.c_segment[i];
+    c.p_VC[i] = kin.point(seg, model.belt.c_m[i]);
+    c.v_VC[i] = kin.velocity(seg, c.p_VC[i]);
+    c.theta_C[i] = kin.theta[seg];
+  }
+  return c;
 }
 
 void evaluate(const Model& model, const RunSetup& setup, const History& history, double t,
@@ -118,15 +135,9 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   // Force stage 4: the belt pushes on the torso at C1..C3 along its body elements.
   const BeltVector u = y.segment<kBeltUnknowns>(kIdxBelt);
   if (setup.belt_active) {
-    std::array<Vec2, 3> v_VC;
-    std::array<double, 3> theta_C;
-    for (int i = 0; i < 3; ++i) {
-      const int seg = model.belt.c_segment[i];
-      ev.p_VC[i] = kin.point(seg, model.belt.c_m[i]);
-      v_VC[i] = kin.velocity(seg, ev.p_VC[i]);
-      theta_C[i] = kin.theta[seg];
-    }
-    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, ev.p_VC, v_VC, theta_C, u);
+    const BeltBodyPoints c = belt_body_points(model, kin);
+    ev.p_VC = c.p_VC;
+    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, c.p_VC, c.v_VC, c.theta_C, u);
     for (int i = 0; i < 3; ++i) {
       ev.F_VC[i] = -ev.belt.F_c[i] * ev.belt.n_c[i];
       add_point_force(kin, model.belt.c_segment[i], ev.p_VC[i], ev.F_VC[i], Q);
@@ -184,14 +195,8 @@ void update_history(const Model& model, const RunSetup& setup, const StateVector
   const BeltVector u = y.segment<kBeltUnknowns>(kIdxBelt);
   std::array<double, 5> strain{};
   if (setup.belt_active) {
-    std::array<Vec2, 3> p_VC;
-    std::array<double, 3> theta_C;
-    for (int i = 0; i < 3; ++i) {
-      const int seg = model.belt.c_segment[i];
-      p_VC[i] = kin.point(seg, model.belt.c_m[i]);
-      theta_C[i] = kin.theta[seg];
-    }
-    strain = belt_strains(model.belt, setup.belt_fit, p_VC, theta_C, u);
+    const BeltBodyPoints c = belt_body_points(model, kin);
+    strain = belt_strains(model.belt, setup.belt_fit, c.p_VC, c.theta_C, u);
   }
   update_belt_history(strain, u, history.belt);
 }

@@ -30,6 +30,9 @@ struct History {
   BeltHistory belt;
 };
 
+/// A history with nothing loaded yet (every contact at zero depth, belt unstretched).
+History fresh_history(const Model& model);
+
 /// Per-run constants that are not part of the Model: the belt fit and which loads are on.
 struct RunSetup {
   BeltFit belt_fit;
@@ -56,6 +59,14 @@ struct Evaluation {
   Vec2 F_external{0, 0};               // belt + vehicle contacts on the occupant
   double dissipation_W = 0;
 };
+
+/// The torso points C1..C3 of the belt's body elements: positions, velocities and the angles of
+/// the segments that carry them.
+struct BeltBodyPoints {
+  std::array<Vec2, 3> p_VC, v_VC;
+  std::array<double, 3> theta_C{};
+};
+BeltBodyPoints belt_body_points(const Model& model, const Kinematics& kin);
 
 /// Evaluates the model at (t, y): fills `ev` and the state derivative `ydot`.
 /// Throws SimulationError if the belt equations cannot be solved.

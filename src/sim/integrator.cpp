@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <cmath>
 #include <exception>
+#include <memory>
+#include <type_traits>
 #include <numeric>
 #include <string>
 
@@ -184,13 +186,14 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   StateVector yd;
   Evaluation ev;
   std::size_t next_out = 0;
+  // Output state: an N_Vector view of yo (N_VDestroy leaves the borrowed data alone).
+  StateVector yo;
+  const std::unique_ptr<std::remove_pointer_t<N_Vector>, void (*)(N_Vector)> dky(
+      N_VMake_Serial(kStateSize, yo.data(), cv.ctx()), N_VDestroy);
   auto emit_until = [&](double t_reached) {
     while (next_out < touts.size() && touts[next_out] <= t_reached * (1 + 1e-14) + 1e-15) {
       const double to = std::min(touts[next_out], t_reached);
-      N_Vector tmp = N_VClone(cv.y());
-      CVodeGetDky(cv.mem(), to, 0, tmp);
-      StateVector yo = Eigen::Map<StateVector>(N_VGetArrayPointer(tmp));
-      N_VDestroy(tmp);
+      CVodeGetDky(cv.mem(), to, 0, dky.get());  // interpolates straight into yo
       evaluate(model, setup, history, to, yo, ev, yd);
       stats.record(ev);
       if (output) output(to, yo, ev);

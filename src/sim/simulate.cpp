@@ -49,23 +49,6 @@ class Recorder {
   bool first_ = true;
 };
 
-History fresh_history(const Model& model) {
-  History h;
-  h.contact_depth_max.assign(model.contacts.size(), 0.0);
-  return h;
-}
-
-// Contact depths of the state, as the history of a posture that has come to rest.
-void reset_history_to(const Model& model, const StateVector& y, History& h) {
-  RunSetup setup;
-  setup.pulse_active = false;
-  Evaluation ev;
-  StateVector yd;
-  evaluate(model, setup, h, 0.0, y, ev, yd);
-  for (std::size_t c = 0; c < ev.contacts.size(); ++c)
-    h.contact_depth_max[c] = ev.contacts[c].active ? ev.contacts[c].geometry.depth_m : 0.0;
-}
-
 StateVector initial_state(const Model& model) {
   StateVector y = StateVector::Zero();
   y.segment<kNumDof>(kIdxQ) = initial_coordinates(model);
@@ -215,7 +198,7 @@ StateVector settle(const Model& model, long* steps) {
   settle_model.solver.max_step_s = 0.01;
   // Sitting down is a first loading of the interior: without hysteresis during the settle the
   // posture comes to rest on the loading curves, which is where the crash phase's contact history
-  // (reset to the settled depths, see reset_history_to) puts it. A hysteretic settle ends on
+  // (reset to the settled depths, see simulate()) puts it. A hysteretic settle ends on
   // unloading lines instead, and the reset then raised the seat force at t = 0 to about 2.5 times
   // the occupant's weight (tests/test_dynamics.cpp, SettledOccupantIsCarriedByTheInterior).
   for (ContactPair& c : settle_model.contacts) c.law.unloading_stiffness_N_per_m = 0;
@@ -232,21 +215,17 @@ SimulationResult simulate(const Model& model) {
   const auto start = clock::now();
   long settle_steps = 0;
   const StateVector y = settle(model, &settle_steps);
+  // The settled contact depths start the crash phase's history (a posture that has come to rest).
   History history = fresh_history(model);
-  reset_history_to(model, y, history);
+  update_history(model, RunSetup{}, y, history);
   RunSetup setup;
   setup.pulse_active = true;
   setup.belt_active = model.belt.enabled;
   if (setup.belt_active) {
     Kinematics kin;
     forward_kinematics(model, y.segment<kNumDof>(kIdxQ), VecN::Zero(), kin);
-    std::array<Vec2, 3> p_VC;
-    std::array<double, 3> theta_C;
-    for (int i = 0; i < 3; ++i) {
-      p_VC[i] = kin.point(model.belt.c_segment[i], model.belt.c_m[i]);
-      theta_C[i] = kin.theta[model.belt.c_segment[i]];
-    }
-    setup.belt_fit = fit_belt(model.belt, p_VC, theta_C);
+    const BeltBodyPoints c = belt_body_points(model, kin);
+    setup.belt_fit = fit_belt(model.belt, c.p_VC, c.theta_C);
   }
   SimulationResult res = run_crash(model, setup, history, y);
   res.diagnostics.settle_steps = settle_steps;
