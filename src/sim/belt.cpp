@@ -4,91 +4,51 @@
 #include <cmath>
 #include <limits>
 
+#include "sim/belt_geometry.hpp"
 #include "sim/element_law.hpp"
 
 namespace psos {
 
 namespace {
 
-// Belt geometry for given torso points and unknowns: the nodes B2..B5 sit at the end of their
-// element (c1, c2, a2, c3), whose direction bisects the belt at the node (the paper's angles
-// beta2..beta5); b1 and b5 run straight from their anchors.
+// Belt geometry for given torso points and unknowns (sim/belt_geometry.hpp): the nodes B2..B5
+// sit at the end of their element (c1, c2, a2, c3), whose direction bisects the belt at the node
+// (the paper's angles beta2..beta5); b1 and b5 run straight from their anchors, shortened by the
+// anchor pay-out.
 struct Geometry {
-  std::array<Vec2, 4> node;     // B2..B5
-  std::array<Vec2, 4> n;        // element directions, from base point to node
+  BeltGeometry nodes;
   std::array<double, 5> len{};  // geometric lengths of b1..b5 (b1, b5 less the anchor pay-out)
-  std::array<double, 8> cos_alpha{};
-  std::array<double, 4> wrap{};
 };
 
-// Sign of the element direction relative to the sum of the belt unit vectors at the node:
-// body elements push the node outward (against the belt's pull), the buckle element pulls.
-constexpr std::array<double, 4> kSide = {-1, -1, +1, -1};
+// Sign of each node offset in its unknown: body elements shorten with dc, the buckle element
+// lengthens with da2.
+constexpr std::array<double, 4> kOffsetSign = {-1, -1, +1, -1};
 
 Vec2 unit(const Vec2& v) {
   const double n = v.norm();
   return n > 0 ? Vec2(v / n) : Vec2(0, 0);
 }
 
+BeltGeometryInput geometry_input(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
+                                 const BeltVector& u, const std::array<Vec2, 4>& side) {
+  BeltGeometryInput in;
+  in.base = {p_VC[0], p_VC[1], belt.a2_m, p_VC[2]};
+  in.offset = {belt.c_length_m[0] - u[kDc1], belt.c_length_m[1] - u[kDc2],
+               belt.a2_length_m + u[kDa2], belt.c_length_m[2] - u[kDc3]};
+  in.a1 = belt.a1_m;
+  in.a3 = belt.a3_m;
+  in.side = side;
+  return in;
+}
+
 Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
-                          const BeltVector& u, const std::array<Vec2, 4>* n_ref,
-                          const Geometry* start = nullptr) {
-  const std::array<Vec2, 4> base = {p_VC[0], p_VC[1], belt.a2_m, p_VC[2]};
-  const std::array<double, 4> offset = {belt.c_length_m[0] - u[kDc1],
-                                        belt.c_length_m[1] - u[kDc2], belt.a2_length_m + u[kDa2],
-                                        belt.c_length_m[2] - u[kDc3]};
+                          const BeltVector& u, const std::array<Vec2, 4>& side,
+                          BeltGeometrySensitivity* sens = nullptr) {
   Geometry g;
-  auto neighbours = [&](int k, const std::array<Vec2, 4>& nodes) -> std::pair<Vec2, Vec2> {
-    const Vec2 prev = k == 0 ? belt.a1_m : nodes[k - 1];
-    const Vec2 next = k == 3 ? belt.a3_m : nodes[k + 1];
-    return {prev, next};
-  };
-  auto direction = [&](int k, const Vec2& at, const Vec2& prev, const Vec2& next,
-                       const Vec2& old) -> Vec2 {
-    const Vec2 side = n_ref ? (*n_ref)[k] : old;
-    const Vec2 sum = unit(prev - at) + unit(next - at);
-    const Vec2 bisector = kSide[k] * unit(sum);
-    if (sum.norm() > 1e-9 && bisector.dot(side) > 0) return bisector;
-    // Straight belt through the node, or a belt that would bend away from the body there
-    // (lift-off): the element stands perpendicular to the chord, on the body's side.
-    Vec2 p = perp(unit(next - prev));
-    return p.dot(side) >= 0 ? p : Vec2(-p);
-  };
-  // Start: directions from the base points themselves, then Gauss-Seidel sweeps to the fixed
-  // point where each direction bisects the belt at its own node.
-  for (int k = 0; k < 4; ++k) {
-    if (start) {
-      g.n[k] = start->n[k];  // warm start from a nearby solution
-    } else {
-      auto [prev, next] = neighbours(k, base);
-      g.n[k] = direction(k, base[k], prev, next, Vec2(kSide[k] < 0 ? 1 : 0, kSide[k] < 0 ? 0 : 1));
-    }
-    g.node[k] = base[k] + offset[k] * g.n[k];
-  }
-  for (int it = 0; it < 200; ++it) {
-    double change = 0;
-    for (int k = 0; k < 4; ++k) {
-      auto [prev, next] = neighbours(k, g.node);
-      g.n[k] = direction(k, g.node[k], prev, next, g.n[k]);
-      const Vec2 node = base[k] + offset[k] * g.n[k];
-      change = std::max(change, (node - g.node[k]).norm());
-      g.node[k] = node;
-    }
-    if (change < 1e-13) break;
-  }
-  // Lengths, angles between belt and element, wrap angles.
-  g.len[0] = (g.node[0] - belt.a1_m).norm() - u[kDa1];
-  g.len[1] = (g.node[1] - g.node[0]).norm();
-  g.len[2] = (g.node[2] - g.node[1]).norm();
-  g.len[3] = (g.node[3] - g.node[2]).norm();
-  g.len[4] = (belt.a3_m - g.node[3]).norm() - u[kDa3];
-  for (int k = 0; k < 4; ++k) {
-    auto [prev, next] = neighbours(k, g.node);
-    const Vec2 e_prev = unit(prev - g.node[k]), e_next = unit(next - g.node[k]);
-    g.cos_alpha[2 * k] = (kSide[k] < 0 ? -1.0 : 1.0) * e_prev.dot(g.n[k]);
-    g.cos_alpha[2 * k + 1] = (kSide[k] < 0 ? -1.0 : 1.0) * e_next.dot(g.n[k]);
-    g.wrap[k] = std::acos(std::clamp(-e_prev.dot(e_next), -1.0, 1.0));
-  }
+  g.nodes = solve_belt_geometry(geometry_input(belt, p_VC, u, side), sens);
+  g.len = g.nodes.chord;
+  g.len[0] -= u[kDa1];
+  g.len[4] -= u[kDa3];
   return g;
 }
 
@@ -115,13 +75,16 @@ std::array<Vec2, 4> reference_directions(const BeltFit& fit, const std::array<do
 
 BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
                  const std::array<double, 3>& theta_C) {
-  const Geometry g = compute_geometry(belt, p_VC, BeltVector::Zero(), nullptr);
+  // At the fit the body elements point forward, out of the torso, and the buckle element up.
+  const std::array<Vec2, 4> side = {Vec2(1, 0), Vec2(1, 0), Vec2(0, 1), Vec2(1, 0)};
+  const Geometry geo = compute_geometry(belt, p_VC, BeltVector::Zero(), side);
+  const BeltGeometry& g = geo.nodes;
   BeltFit fit;
   fit.n_ref_local = {rotate(-theta_C[0], g.n[0]), rotate(-theta_C[1], g.n[1]), g.n[2],
                      rotate(-theta_C[2], g.n[3])};
   double total = 0;
-  for (double l : g.len) total += l;
-  for (int j = 0; j < 5; ++j) fit.length_m[j] = g.len[j] * (1.0 + belt.slack_m / total);
+  for (double l : geo.len) total += l;
+  for (int j = 0; j < 5; ++j) fit.length_m[j] = geo.len[j] * (1.0 + belt.slack_m / total);
   return fit;
 }
 
@@ -130,28 +93,24 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                         const std::array<double, 3>& theta_C, const BeltVector& u) {
   BeltSolution sol;
   const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
-  // Position stage: geometry, and its sensitivities to the node unknowns and to the motion of
-  // the torso points (forward differences of the exact geometry, warm-started from it).
-  const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
+  // Position stage: geometry, and its exact sensitivities to the node unknowns and to the motion
+  // of the torso points.
+  BeltGeometrySensitivity sens;
+  const Geometry geo = compute_geometry(belt, p_VC, u, n_ref, &sens);
+  const BeltGeometry& g = geo.nodes;
   Eigen::Matrix<double, 5, 4> dlen_du;
-  const double h_u = 1e-6;
-  for (int c = 0; c < 4; ++c) {
-    BeltVector up = u;
-    up[kNodeUnknown[c]] += h_u;
-    const Geometry gp = compute_geometry(belt, p_VC, up, &n_ref, &g);
-    for (int j = 0; j < 5; ++j) dlen_du(j, c) = (gp.len[j] - g.len[j]) / h_u;
-  }
+  for (int c = 0; c < 4; ++c) dlen_du.col(c) = kOffsetSign[c] * sens.dchord_doffset.col(c);
   std::array<double, 5> len_rate0{};
   {
-    const double h_t = 1e-6;
-    std::array<Vec2, 3> cp;
-    for (int i = 0; i < 3; ++i) cp[i] = p_VC[i] + h_t * v_VC[i];
-    const Geometry gp = compute_geometry(belt, cp, u, &n_ref, &g);
-    for (int j = 0; j < 5; ++j) len_rate0[j] = (gp.len[j] - g.len[j]) / h_t;
+    const std::array<Vec2, 4> v_base = {v_VC[0], v_VC[1], Vec2(0, 0), v_VC[2]};
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 4; ++k)
+        len_rate0[j] += sens.dchord_dbase(j, 2 * k) * v_base[k].x() +
+                        sens.dchord_dbase(j, 2 * k + 1) * v_base[k].y();
   }
   const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
-  for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;
+  for (int j = 0; j < 5; ++j) strain[j] = geo.len[j] / rest[j] - 1.0;
   const std::array<double, 3> da = {u[kDa1], u[kDa2], u[kDa3]};
   const std::array<double, 3> dc = {u[kDc1], u[kDc2], u[kDc3]};
 
@@ -174,7 +133,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   Eigen::Matrix<double, 5, kBeltUnknowns> S = Eigen::Matrix<double, 5, kBeltUnknowns>::Zero();
   std::array<double, 5> s0{};
   for (int j = 0; j < 5; ++j) {
-    const double inv = 1.0 / rest[j], lr = g.len[j] / (rest[j] * rest[j]);
+    const double inv = 1.0 / rest[j], lr = geo.len[j] / (rest[j] * rest[j]);
     s0[j] = len_rate0[j] * inv;
     for (int c = 0; c < 4; ++c) S(j, kNodeUnknown[c]) = dlen_du(j, c) * inv;
     // Gliding changes the rest lengths: webbing passing B(k+1) enters segment k, leaves k+1.
@@ -392,7 +351,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   sol.F_b = f.b;
   sol.strain = strain;
   sol.strain_rate = f.strain_rate;
-  sol.length_m = g.len;
+  sol.length_m = geo.len;
   sol.rest_length_m = rest;
   sol.wrap_rad = g.wrap;
   sol.mode = mode;
@@ -413,7 +372,7 @@ std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
                                    const std::array<Vec2, 3>& p_VC,
                                    const std::array<double, 3>& theta_C, const BeltVector& u) {
   const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
-  const Geometry g = compute_geometry(belt, p_VC, u, &n_ref);
+  const Geometry g = compute_geometry(belt, p_VC, u, n_ref);
   const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;
