@@ -303,10 +303,10 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
     return ok;
   };
 
-  // Active set of the gliding points: start from stick everywhere, switch points whose force
-  // ratio leaves the capstan range to slip, and slipping points whose rate reverses to stick.
-  std::array<GlideMode, 4> mode{};
-  mode.fill(GlideMode::kStick);
+  // Active set of the gliding points: start from the modes of the last accepted step, switch
+  // points whose force ratio leaves the capstan range to slip, and slipping points whose rate
+  // reverses (or that lose their pulling tension) to stick.
+  std::array<GlideMode, 4> mode = history.mode;
   BeltVector x = BeltVector::Zero(), r;
   bool settled = false;
   for (int pass = 0; pass < 8 && !settled; ++pass) {

@@ -23,12 +23,19 @@ using BeltVector = Eigen::Matrix<double, kBeltUnknowns, 1>;
 /// Indices into u.
 enum BeltIndex : int { kDa1 = 0, kDa2, kDa3, kDc1, kDc2, kDc3, kG12, kG23, kG34, kG45 };
 
+enum class GlideMode : int { kStick = 0, kSlipForward = 1, kSlipBackward = -1 };
+
 /// Largest deflections reached: a1..a3, c1..c3 (m) and webbing strains b1..b5; updated only at
 /// accepted steps so that a rejected step cannot corrupt it.
 struct BeltHistory {
   std::array<double, 3> anchor_max{};
   std::array<double, 3> body_max{};
   std::array<double, 5> strain_max{};
+  /// Stick or slip at B2..B5 at the last accepted step: where the next step's mode iteration
+  /// starts. Only a starting guess: the modes are decided by equations (1) and the consistency
+  /// rules, and only where two modes are both consistent (inside the dead zones) does the
+  /// previous one persist.
+  std::array<GlideMode, 4> mode{};
 };
 
 /// Unstretched lengths of b1..b5 at zero gliding, fixed when the belt is fitted at t = 0.
@@ -38,8 +45,6 @@ struct BeltFit {
   /// in the vehicle frame for the buckle. They tell the body side of each node (lift-off).
   std::array<Vec2, 4> n_ref_local;
 };
-
-enum class GlideMode : int { kStick = 0, kSlipForward = 1, kSlipBackward = -1 };
 
 /// Everything the belt computes at one instant.
 struct BeltSolution {

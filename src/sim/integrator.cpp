@@ -221,6 +221,9 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       // Accepted step: update the history from the state at its end, then the outputs.
       const StateVector ym = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
       update_history(model, setup, ym, history);
+      // The belt's last evaluation in the step (the corrector's final iterate) gives the glide
+      // modes where the next step's mode iterations start.
+      history.belt.mode = data.ev.belt.mode;
       emit_until(t);
     }
     if (tstop < t1) check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
