@@ -30,6 +30,37 @@ void BM_RhsUnbelted(benchmark::State& state) {
 }
 BENCHMARK(BM_RhsUnbelted)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// One right-hand-side evaluation of the standard case near its peak belt load (t = 70 ms): the
+// occupant and the belt solve with its geometry, sensitivities and stick/slip modes.
+void BM_RhsBelted(benchmark::State& state) {
+  psos::Model model = load("standard_case.json");
+  const psos::StateVector y_settled = psos::settle(model);
+  psos::RunSetup setup;
+  setup.belt_active = true;
+  {
+    psos::Kinematics kin;
+    psos::forward_kinematics(model, y_settled.segment<psos::kNumDof>(psos::kIdxQ),
+                             psos::VecN::Zero(), kin);
+    const psos::BeltBodyPoints c = psos::belt_body_points(model, kin);
+    setup.belt_fit = psos::fit_belt(model.belt, c.p_VC, c.theta_C);
+  }
+  const double t = 0.07;
+  model.solver.end_time_s = t;
+  const psos::StateVector y = psos::simulate(model).final_state;
+  psos::History h = psos::fresh_history(model);
+  psos::update_history(model, setup, y, h);
+  psos::Evaluation ev;
+  psos::StateVector yd;
+  psos::evaluate(model, setup, h, t, y, ev, yd);
+  h.belt.mode = ev.belt.mode;  // as after an accepted step
+  for (auto _ : state) {
+    psos::evaluate(model, setup, h, t, y, ev, yd);
+    benchmark::DoNotOptimize(yd.data());
+  }
+  state.counters["F_b1_N"] = ev.belt.F_b[0];
+}
+BENCHMARK(BM_RhsBelted)->Repetitions(5)->ReportAggregatesOnly(true);
+
 void run(benchmark::State& state, const psos::Model& model) {
   long steps = 0, rhs = 0;
   for (auto _ : state) {
@@ -52,9 +83,21 @@ void BM_StandardCaseCvode(benchmark::State& state) { run(state, load("standard_c
 void BM_StandardCaseRk4_20us(benchmark::State& state) {
   run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=2e-5"}));
 }
-BENCHMARK(BM_UnbeltedCvode)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-BENCHMARK(BM_UnbeltedRk4_10us)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
-BENCHMARK(BM_StandardCaseCvode)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-BENCHMARK(BM_StandardCaseRk4_20us)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK(BM_UnbeltedCvode)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_UnbeltedRk4_10us)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_StandardCaseCvode)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_StandardCaseRk4_20us)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace

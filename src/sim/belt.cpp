@@ -237,9 +237,12 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   auto newton = [&](BeltVector& x, const std::array<GlideMode, 4>& mode) {
     JacobianMatrix J;
     BeltVector r = residual(x, mode, &J);
+    bool have_J = true;  // J belongs to x; after a step it is formed only if another is needed
     double rn = r.squaredNorm();
     for (int it = 0; it < 40; ++it) {
       if (r.cwiseAbs().maxCoeff() < 1e-9 * (10.0 + force_scale(r))) break;
+      if (!have_J) r = residual(x, mode, &J);
+      have_J = true;
       // LU first; the minimum-norm least-squares step where J is (nearly) singular.
       // A step of rates above 1 km/s comes from a nearly singular J (forces clipped at zero make
       // rows insensitive): then the minimum-norm step leaves those unknowns alone.
@@ -255,12 +258,11 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       bool accepted = false;
       for (int ls = 0; ls < 30; ++ls) {
         const BeltVector xn = x + alpha * step;
-        JacobianMatrix Jn;
-        const BeltVector rnew = residual(xn, mode, &Jn);
+        const BeltVector rnew = residual(xn, mode, nullptr);
         if (rnew.squaredNorm() < rn * (1 - 1e-4 * alpha) || rnew.squaredNorm() == 0) {
           x = xn;
           r = rnew;
-          J = Jn;
+          have_J = false;
           rn = r.squaredNorm();
           accepted = true;
           break;
