@@ -52,7 +52,7 @@ void BM_RhsBelted(benchmark::State& state) {
   psos::Evaluation ev;
   psos::StateVector yd;
   psos::evaluate(model, setup, h, t, y, ev, yd);
-  h.belt.mode = ev.belt.mode;  // as after an accepted step
+  psos::remember_belt_solution(ev.belt, h.belt);  // as after an accepted step
   for (auto _ : state) {
     psos::evaluate(model, setup, h, t, y, ev, yd);
     benchmark::DoNotOptimize(yd.data());

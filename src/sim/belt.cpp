@@ -96,6 +96,9 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   // Position stage: geometry, and its exact sensitivities to the node unknowns and to the motion
   // of the torso points.
   BeltGeometrySensitivity sens;
+  // Always from the same start (not from the last step's solution): where the belt folds sharply
+  // the bisector rule can have two solutions, and a start that depends on the past would let the
+  // nodes jump between them.
   const Geometry geo = compute_geometry(belt, p_VC, u, n_ref, &sens);
   const BeltGeometry& g = geo.nodes;
   Eigen::Matrix<double, 5, 4> dlen_du;
@@ -388,6 +391,10 @@ void update_belt_history(const std::array<double, 5>& strain, const BeltVector& 
     h.body_max[i] = std::max(h.body_max[i], u[kDc1 + i]);
   }
   for (int j = 0; j < 5; ++j) h.strain_max[j] = std::max(h.strain_max[j], strain[j]);
+}
+
+void remember_belt_solution(const BeltSolution& solution, BeltHistory& history) {
+  history.mode = solution.mode;
 }
 
 }  // namespace psos

@@ -80,4 +80,8 @@ std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
 void update_belt_history(const std::array<double, 5>& strain, const BeltVector& u,
                          BeltHistory& history);
 
+/// Keeps what the next step's mode iteration starts from: the glide modes of a solution at (or,
+/// for CVODE, the corrector's last iterate of) an accepted step.
+void remember_belt_solution(const BeltSolution& solution, BeltHistory& history);
+
 }  // namespace psos

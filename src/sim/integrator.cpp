@@ -223,7 +223,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       update_history(model, setup, ym, history);
       // The belt's last evaluation in the step (the corrector's final iterate) gives the glide
       // modes where the next step's mode iterations start.
-      history.belt.mode = data.ev.belt.mode;
+      if (setup.belt_active) remember_belt_solution(data.ev.belt, history.belt);
       emit_until(t);
     }
     if (tstop < t1) check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
