@@ -82,10 +82,15 @@ Eigen::Vector2d closest_first_quadrant(double e0, double e1, double y0, double y
   return {e0, 0.0};
 }
 
-// Edge contact of the ellipse with one end point, if that point is strictly inside.
+// Edge contact of the ellipse with one end point, given in the ellipse's local frame
+// (p_local = R^T (end - c)), if that point is strictly inside.
 std::optional<ContactGeometry> edge_contact(const Ellipse& e, const Eigen::Matrix2d& rot,
-                                            const Eigen::Vector2d& end, ContactKind kind) {
-  const Eigen::Vector2d p_local = rot.transpose() * (end - e.center);
+                                            const Eigen::Vector2d& p_local, ContactKind kind) {
+  // The inside test of closest_point_on_ellipse, done first: the bisection there is the costly
+  // part and its result is not needed for a point that is not strictly inside.
+  const double ux = p_local.x() / e.semi_u_m;
+  const double uy = p_local.y() / e.semi_w_m;
+  if (!(ux * ux + uy * uy < 1)) return std::nullopt;
   const ClosestPoint cp = closest_point_on_ellipse(e.semi_u_m, e.semi_w_m, p_local);
   if (!cp.inside || !(cp.distance > 0)) return std::nullopt;
   // The outward normal from the implicit-function gradient stays well defined as the depth goes
@@ -145,11 +150,11 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegmen
   // Since (R s_b).n = -h, depth = -(s - p1).n is how far s lies beyond the line.
   const Eigen::Vector2d u = rot.transpose() * (-n);
   const double h = std::sqrt(a * a * u.x() * u.x() + b * b * u.y() * u.y());
-  const Eigen::Vector2d s =
-      ellipse.center + rot * Eigen::Vector2d(a * a * u.x(), b * b * u.y()) / h;
   const double depth = h - (ellipse.center - segment.p1).dot(n);
   // With depth <= 0 the whole ellipse is on the free side: no end point can be inside either.
   if (!(depth > 0)) return {};
+  const Eigen::Vector2d s =
+      ellipse.center + rot * Eigen::Vector2d(a * a * u.x(), b * b * u.y()) / h;
 
   ContactGeometry face;
   face.kind = ContactKind::kFace;
@@ -165,9 +170,12 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegmen
   // ellipse's medial axis along that normal (>= the smallest radius of curvature
   // min(a,b)^2/max(a,b)), s is the unique closest boundary point to p2: the edge rule then gives
   // q = s, depth |p2 - s| = depth and force direction -(-n) = n, exactly the face values.
+  // Both end points in the ellipse's local frame, shared by the edge and the crossing tests.
+  const Eigen::Vector2d l1 = rot.transpose() * (segment.p1 - ellipse.center);
+  const Eigen::Vector2d l2 = rot.transpose() * (segment.p2 - ellipse.center);
   const bool past_p1 = xi < 0;
-  const Eigen::Vector2d& nearer = past_p1 ? segment.p1 : segment.p2;
-  const Eigen::Vector2d& other = past_p1 ? segment.p2 : segment.p1;
+  const Eigen::Vector2d& nearer = past_p1 ? l1 : l2;
+  const Eigen::Vector2d& other = past_p1 ? l2 : l1;
   const ContactKind nearer_kind = past_p1 ? ContactKind::kEdge1 : ContactKind::kEdge2;
   const ContactKind other_kind = past_p1 ? ContactKind::kEdge2 : ContactKind::kEdge1;
   if (auto c = edge_contact(ellipse, rot, nearer, nearer_kind)) return *c;
@@ -180,8 +188,8 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegmen
   // Both ends outside: if the segment still crosses the ellipse (closest point of the segment to
   // the centre, in coordinates where the ellipse is the unit disc, is inside), keep the face rule.
   const Eigen::Vector2d scale(1 / a, 1 / b);
-  const Eigen::Vector2d e1 = (rot.transpose() * (segment.p1 - ellipse.center)).cwiseProduct(scale);
-  const Eigen::Vector2d e2 = (rot.transpose() * (segment.p2 - ellipse.center)).cwiseProduct(scale);
+  const Eigen::Vector2d e1 = l1.cwiseProduct(scale);
+  const Eigen::Vector2d e2 = l2.cwiseProduct(scale);
   const Eigen::Vector2d de = e2 - e1;
   const double lambda = std::clamp(-e1.dot(de) / de.squaredNorm(), 0.0, 1.0);
   if ((e1 + lambda * de).squaredNorm() < 1) return face;
