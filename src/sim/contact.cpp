@@ -1,7 +1,9 @@
 #include "sim/contact.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace psos {
 
@@ -30,12 +32,25 @@ LineSegment world_surface(const SurfaceParams& s, const Kinematics& kin) {
   return LineSegment{kin.point(s.frame, s.p1_m), kin.point(s.frame, s.p2_m), s.normal_side};
 }
 
+ContactGeometry contact_geometry(const Model& model, const ContactPair& pair,
+                                 const Kinematics& kin) {
+  const EllipseParams& ep = model.ellipses[pair.ellipse];
+  const Ellipse e = world_ellipse(ep, kin);
+  const LineSegment seg = world_surface(model.surfaces[pair.surface], kin);
+  // An ellipse not turned on its segment (angle_rad = 0, the usual case) has the segment's angle
+  // bit for bit, so the cos and sin from the kinematics are the ones it would compute.
+  const double theta = kin.theta[ep.segment];
+  if (std::bit_cast<std::uint64_t>(e.angle_rad) == std::bit_cast<std::uint64_t>(theta))
+    return ellipse_segment_contact(e, kin.cos_theta[ep.segment], kin.sin_theta[ep.segment], seg);
+  return ellipse_segment_contact(e, seg);
+}
+
 ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
                                const Kinematics& kin, double depth_max) {
   ContactResult out;
   const EllipseParams& ep = model.ellipses[pair.ellipse];
   const SurfaceParams& sp = model.surfaces[pair.surface];
-  out.geometry = ellipse_segment_contact(world_ellipse(ep, kin), world_surface(sp, kin));
+  out.geometry = contact_geometry(model, pair, kin);
   if (out.geometry.kind == ContactKind::kNone || out.geometry.depth_m <= 0) return out;
   out.active = true;
   // Relative velocity of the ellipse's material point against the surface at the contact point.

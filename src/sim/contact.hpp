@@ -31,6 +31,11 @@ struct ContactResult {
 Ellipse world_ellipse(const EllipseParams& e, const Kinematics& kin);
 LineSegment world_surface(const SurfaceParams& s, const Kinematics& kin);
 
+/// Geometry of one contact pair for the current kinematics: ellipse_segment_contact of
+/// world_ellipse and world_surface (reusing the kinematics' cos and sin where they apply).
+ContactGeometry contact_geometry(const Model& model, const ContactPair& pair,
+                                 const Kinematics& kin);
+
 /// Evaluates one contact pair; the reaction on the surface's segment (if any) is -F_V.
 ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
                                const Kinematics& kin, double depth_max);

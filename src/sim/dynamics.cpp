@@ -186,9 +186,7 @@ void update_history(const Model& model, const RunSetup& setup, const StateVector
   if (model.contacts_enabled)
     for (std::size_t c = 0; c < model.contacts.size(); ++c) {
       const ContactPair& pair = model.contacts[c];
-      const ContactGeometry g =
-          ellipse_segment_contact(world_ellipse(model.ellipses[pair.ellipse], kin),
-                                  world_surface(model.surfaces[pair.surface], kin));
+      const ContactGeometry g = contact_geometry(model, pair, kin);
       if (g.kind != ContactKind::kNone && g.depth_m > 0)
         history.contact_depth_max[c] = std::max(history.contact_depth_max[c], g.depth_m);
     }
@@ -214,8 +212,7 @@ double mechanical_energy(const Model& model, const StateVector& y) {
       E += joint_torque(model.joints[j], q[j + 3], 0.0).potential_J;
   if (model.contacts_enabled)
     for (const ContactPair& pair : model.contacts) {
-      const auto g = ellipse_segment_contact(world_ellipse(model.ellipses[pair.ellipse], kin),
-                                             world_surface(model.surfaces[pair.surface], kin));
+      const ContactGeometry g = contact_geometry(model, pair, kin);
       if (g.kind != ContactKind::kNone) E += contact_elastic_energy(pair.law, g.depth_m);
     }
   return E;

@@ -1,7 +1,6 @@
 // Ellipse vs line segment contact geometry (see ellipse_contact.hpp).
 #include "sim/ellipse_contact.hpp"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -130,6 +129,12 @@ ClosestPoint closest_point_on_ellipse(double a, double b, const Eigen::Vector2d&
 }
 
 ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegment& segment) {
+  const double angle = ellipse.angle_rad;
+  return ellipse_segment_contact(ellipse, std::cos(angle), std::sin(angle), segment);
+}
+
+ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, double cos_angle, double sin_angle,
+                                        const LineSegment& segment) {
   const double a = ellipse.semi_u_m;
   const double b = ellipse.semi_w_m;
   check_semi_axes(a, b);
@@ -144,7 +149,9 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegmen
   // Segment frame: tangent t, free-side normal n = side * rot90(t).
   const Eigen::Vector2d t = d / length;
   const Eigen::Vector2d n = segment.normal_side * Eigen::Vector2d(-t.y(), t.x());
-  const Eigen::Matrix2d rot = Eigen::Rotation2Dd(ellipse.angle_rad).toRotationMatrix();
+  // The matrix of Eigen::Rotation2Dd(angle_rad), from the given cos and sin.
+  Eigen::Matrix2d rot;
+  rot << cos_angle, -sin_angle, sin_angle, cos_angle;
 
   // Face: support function h and support point s of the ellipse in the direction -n (body axes).
   // Since (R s_b).n = -h, depth = -(s - p1).n is how far s lies beyond the line.

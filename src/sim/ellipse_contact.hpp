@@ -60,6 +60,10 @@ struct ContactGeometry {
 /// Throws CheckError (PSOS_CHECK) for a segment shorter than 1e-9 m, a normal_side other than
 /// +1/-1, or semi-axes that are not finite and positive.
 ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, const LineSegment& segment);
+/// The same with cos(ellipse.angle_rad) and sin(ellipse.angle_rad) given by the caller (who may
+/// have them already); identical results for the same cos and sin.
+ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, double cos_angle, double sin_angle,
+                                        const LineSegment& segment);
 
 /// Result of closest_point_on_ellipse, in the ellipse's local frame.
 struct ClosestPoint {

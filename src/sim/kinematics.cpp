@@ -19,13 +19,18 @@ void forward_kinematics(const Model& model, const VecN& q, const VecN& qd, Kinem
       kin.omega[s] = qd[2];
     } else {
       const int p = kParent[s];
-      const Vec2 r = rotate(kin.theta[p], seg.joint_m);
+      const Vec2 r = rotate(kin.cos_theta[p], kin.sin_theta[p], seg.joint_m);
       kin.p_Vo[s] = kin.p_Vo[p] + r;
       kin.v_Vo[s] = kin.v_Vo[p] + kin.omega[p] * perp(r);
       kin.theta[s] = kin.theta[p] + q[rotation_dof(s)];
       kin.omega[s] = kin.omega[p] + qd[rotation_dof(s)];
     }
-    const Vec2 c = rotate(kin.theta[s], seg.com_m);
+    // One cos/sin per segment, reused for its children's joints and for every point on it.
+    // (A local angle lets the compiler fuse the two calls into one sincos.)
+    const double th = kin.theta[s];
+    kin.cos_theta[s] = std::cos(th);
+    kin.sin_theta[s] = std::sin(th);
+    const Vec2 c = rotate(kin.cos_theta[s], kin.sin_theta[s], seg.com_m);
     kin.p_Vcm[s] = kin.p_Vo[s] + c;
     kin.v_Vcm[s] = kin.v_Vo[s] + kin.omega[s] * perp(c);
   }

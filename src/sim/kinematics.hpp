@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <cmath>
 
 #include "sim/model.hpp"
 
@@ -15,11 +16,12 @@ using Vec2 = Eigen::Vector2d;
 using VecN = Eigen::Matrix<double, kNumDof, 1>;
 using MatN = Eigen::Matrix<double, kNumDof, kNumDof>;
 
-/// Planar rotation of a local (u, w) vector by angle a.
-inline Vec2 rotate(double a, const Vec2& v) {
-  const double c = std::cos(a), s = std::sin(a);
+/// Planar rotation of a local (u, w) vector by the angle with cosine c and sine s.
+inline Vec2 rotate(double c, double s, const Vec2& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
+/// Planar rotation of a local (u, w) vector by angle a.
+inline Vec2 rotate(double a, const Vec2& v) { return rotate(std::cos(a), std::sin(a), v); }
 /// Turns a vector +90 degrees (from +x towards +z).
 inline Vec2 perp(const Vec2& v) { return {-v.y(), v.x()}; }
 /// Planar cross product a x b (scalar).
@@ -32,18 +34,23 @@ inline constexpr int rotation_dof(int s) { return s == kPelvis ? 2 : s + 2; }
 struct Kinematics {
   std::array<double, kNumSegments> theta{};    // absolute angle of each segment
   std::array<double, kNumSegments> omega{};    // absolute angular velocity
+  // cos and sin of theta, computed once by forward_kinematics for every rotation by theta.
+  std::array<double, kNumSegments> cos_theta{};
+  std::array<double, kNumSegments> sin_theta{};
   std::array<Vec2, kNumSegments> p_Vo{};       // frame origin (joint to parent)
   std::array<Vec2, kNumSegments> v_Vo{};
   std::array<Vec2, kNumSegments> p_Vcm{};      // centre of mass
   std::array<Vec2, kNumSegments> v_Vcm{};
 
   /// Position of a point given in the frame of segment s.
-  Vec2 point(int s, const Vec2& p_local) const { return p_Vo[s] + rotate(theta[s], p_local); }
+  Vec2 point(int s, const Vec2& p_local) const {
+    return p_Vo[s] + rotate(cos_theta[s], sin_theta[s], p_local);
+  }
   /// Velocity of the material point of segment s currently at p_V.
   Vec2 velocity(int s, const Vec2& p_V) const { return v_Vo[s] + omega[s] * perp(p_V - p_Vo[s]); }
 };
 
-/// Forward kinematics: positions (always) and velocities.
+/// Forward kinematics: positions (always), velocities, and cos/sin of the segment angles.
 void forward_kinematics(const Model& model, const VecN& q, const VecN& qd, Kinematics& kin);
 
 /// Adds J_p^T F to Q for a force F applied at point p_V of segment s.
