@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <string_view>
 
 #include "sim/element_law.hpp"
 #include "sim/error.hpp"
@@ -18,16 +19,19 @@ const std::vector<double>& TimeSeries::at(const std::string& name) const {
 
 namespace {
 
-// Column recorder: the first sample defines the columns, later samples append in order.
+// Column recorder: the first sample defines the columns, later samples append in order. Names
+// are views: nothing is allocated per row beyond the column storage, reserved for
+// `expected_rows` after the first row.
 class Recorder {
  public:
-  explicit Recorder(TimeSeries& ts) : ts_(ts) {}
+  Recorder(TimeSeries& ts, std::size_t expected_rows) : ts_(ts), expected_rows_(expected_rows) {}
   void begin_row() { col_ = 0; }
-  void add(const std::string& name, double v) {
+  void add(std::string_view name, double v) {
     if (first_) {
-      ts_.names.push_back(name);
+      ts_.names.emplace_back(name);
       ts_.columns.emplace_back();
     }
+    // Comparing a view with the stored name allocates nothing; it keeps the order check per row.
     PSOS_CHECK(col_ < ts_.columns.size() && ts_.names[col_] == name, "column {} out of order",
                name);
     ts_.columns[col_++].push_back(v);
@@ -39,12 +43,21 @@ class Recorder {
       add(fmt::format(pattern, std::forward<Args>(args)...), v);
       return;
     }
+    PSOS_CHECK(col_ < ts_.columns.size(), "more columns than in the first row ({})",
+               ts_.columns.size());
     ts_.columns[col_++].push_back(v);
   }
-  void end_row() { first_ = false; }
+  void end_row() {
+    PSOS_CHECK(col_ == ts_.columns.size(), "row with {} columns, the first row had {}", col_,
+               ts_.columns.size());
+    if (first_)
+      for (auto& c : ts_.columns) c.reserve(expected_rows_);
+    first_ = false;
+  }
 
  private:
   TimeSeries& ts_;
+  std::size_t expected_rows_;
   std::size_t col_ = 0;
   bool first_ = true;
 };
@@ -62,7 +75,11 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
   SimulationResult res;
   res.contact_force_peak_N.assign(model.contacts.size(), 0.0);
   const StateVector y0 = y;
-  Recorder rec(res.series);
+  // Rows at 0, dt, 2 dt, ... up to the end time (a hint only: more rows still fit).
+  const double dt_out = model.output.interval_s;
+  const std::size_t expected_rows =
+      dt_out > 0 ? static_cast<std::size_t>(model.solver.end_time_s / dt_out) + 2 : 1;
+  Recorder rec(res.series, expected_rows);
   double belt_work_J = 0, last_power = 0, last_t = 0;
   bool have_last = false;
 
