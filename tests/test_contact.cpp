@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <set>
 
 #include "sim/contact.hpp"
@@ -191,6 +192,47 @@ TEST(Contact, ElasticEnergyIsIntegralOfLoadingCurve) {
   // 0.5 * 0.02 * 300 + 0.5 * 0.02 * (300 + 800) + 0.5 * 0.01 * (800 + 1300) = 3 + 11 + 10.5
   EXPECT_NEAR(contact_elastic_energy(law, 0.05), 24.5, 1e-12);
   EXPECT_EQ(contact_elastic_energy(law, -0.01), 0.0);
+}
+
+// contact_geometry reuses the kinematics' cos and sin of the segment angles; it must give exactly
+// what ellipse_segment_contact computes from world_ellipse and world_surface alone (rotation
+// from angle_rad), for unrotated ellipses and the rotated foot, face and edge contacts alike.
+// Likewise Kinematics::point against rotate() of the angle.
+TEST(Contact, GeometryWithCachedCosSinIsBitIdenticalToDirectComputation) {
+  const Model model = test::load_config("standard_case.json");
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> offset(-0.15, 0.15), turn(-0.6, 0.6);
+  std::set<ContactKind> kinds;
+  for (int trial = 0; trial < 400; ++trial) {
+    VecN q = initial_coordinates(model);
+    q[0] += offset(rng);
+    q[1] += offset(rng);
+    for (int i = 2; i < kNumDof; ++i) q[i] += turn(rng);
+    Kinematics kin;
+    forward_kinematics(model, q, VecN::Zero(), kin);
+    for (int s = 0; s < kNumSegments; ++s) {
+      const Vec2 p(0.1 * s - 0.2, 0.03 * s);
+      const Vec2 direct = kin.p_Vo[s] + rotate(kin.theta[s], p);
+      EXPECT_EQ(kin.point(s, p).x(), direct.x());
+      EXPECT_EQ(kin.point(s, p).y(), direct.y());
+    }
+    for (const ContactPair& pair : model.contacts) {
+      const ContactGeometry g = contact_geometry(model, pair, kin);
+      const ContactGeometry r =
+          ellipse_segment_contact(world_ellipse(model.ellipses[pair.ellipse], kin),
+                                  world_surface(model.surfaces[pair.surface], kin));
+      kinds.insert(g.kind);
+      EXPECT_EQ(g.kind, r.kind);
+      EXPECT_EQ(g.depth_m, r.depth_m);
+      EXPECT_EQ(g.normal.x(), r.normal.x());
+      EXPECT_EQ(g.normal.y(), r.normal.y());
+      EXPECT_EQ(g.point.x(), r.point.x());
+      EXPECT_EQ(g.point.y(), r.point.y());
+    }
+  }
+  // The postures reach face contacts and at least one edge contact, not only separations.
+  EXPECT_TRUE(kinds.count(ContactKind::kFace));
+  EXPECT_TRUE(kinds.count(ContactKind::kEdge1) || kinds.count(ContactKind::kEdge2));
 }
 
 }  // namespace
