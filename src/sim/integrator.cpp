@@ -151,6 +151,21 @@ void check_flag(int flag, const char* what) {
       worst.empty() ? "n/a" : worst));
 }
 
+// Adds CVODE's counters since the last (re)initialisation to the run's statistics.
+void add_counters(const Cvode& cv, IntegrationStats& stats) {
+  long nje = 0, netf = 0, nncf = 0, nni = 0, nls = 0;
+  CVodeGetNumJacEvals(cv.mem(), &nje);
+  CVodeGetNumErrTestFails(cv.mem(), &netf);
+  CVodeGetNumNonlinSolvConvFails(cv.mem(), &nncf);
+  CVodeGetNumNonlinSolvIters(cv.mem(), &nni);
+  CVodeGetNumLinSolvSetups(cv.mem(), &nls);
+  stats.jacobian_evaluations += nje;
+  stats.error_test_failures += netf;
+  stats.convergence_failures += nncf;
+  stats.nonlinear_iterations += nni;
+  stats.linear_setups += nls;
+}
+
 void integrate_cvode(const Model& model, const RunSetup& setup, History& history, double t0,
                      double t1, StateVector& y, const std::vector<double>& touts,
                      const OutputFn& output, IntegrationStats& stats) {
@@ -223,17 +238,14 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       update_history(model, setup, ym, history);
       emit_until(t);
     }
-    if (tstop < t1) check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
+    if (tstop < t1) {
+      add_counters(cv, stats);  // CVodeReInit zeroes them
+      check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
+    }
   }
   emit_until(t1);
   y = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
-  long nje = 0, netf = 0, nncf = 0;
-  CVodeGetNumJacEvals(cv.mem(), &nje);
-  CVodeGetNumErrTestFails(cv.mem(), &netf);
-  CVodeGetNumNonlinSolvConvFails(cv.mem(), &nncf);
-  stats.jacobian_evaluations += nje;
-  stats.error_test_failures += netf;
-  stats.convergence_failures += nncf;
+  add_counters(cv, stats);
 }
 
 void integrate_rk4(const Model& model, const RunSetup& setup, History& history, double t0,

@@ -15,6 +15,8 @@ struct IntegrationStats {
   long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians (kStateSize rhs each)
   long error_test_failures = 0;
   long convergence_failures = 0;
+  long nonlinear_iterations = 0;  // CVODE: Newton iterations (one rhs each)
+  long linear_setups = 0;         // CVODE: LU factorisations of I - gamma J
   double belt_residual_max_N = 0;
   double belt_residual_max_time_s = 0;
   long belt_unconverged = 0;

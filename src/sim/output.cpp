@@ -20,6 +20,8 @@ nlohmann::json summary_json(const SimulationResult& r, const nlohmann::json& res
                       {"jacobian_evaluations", d.jacobian_evaluations},
                       {"error_test_failures", d.error_test_failures},
                       {"convergence_failures", d.convergence_failures},
+                      {"nonlinear_iterations", d.nonlinear_iterations},
+                      {"linear_setups", d.linear_setups},
                       {"belt_unconverged_evaluations", d.belt_unconverged},
                       {"wall_time_s", d.wall_time_s},
                       {"joint_contact_energy_dissipated_J", d.energy_dissipated_J},

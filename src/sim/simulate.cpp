@@ -159,6 +159,8 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
   d.jacobian_evaluations = stats.jacobian_evaluations;
   d.error_test_failures = stats.error_test_failures;
   d.convergence_failures = stats.convergence_failures;
+  d.nonlinear_iterations = stats.nonlinear_iterations;
+  d.linear_setups = stats.linear_setups;
   d.energy_dissipated_J = y[kIdxDissipated] - y0[kIdxDissipated];
   d.impulse_Ns = {y[kIdxImpulse] - y0[kIdxImpulse], y[kIdxImpulse + 1] - y0[kIdxImpulse + 1]};
   {

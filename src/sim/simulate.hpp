@@ -28,6 +28,8 @@ struct Diagnostics {
   long jacobian_evaluations = 0;
   long error_test_failures = 0;
   long convergence_failures = 0;
+  long nonlinear_iterations = 0;  // CVODE's Newton iterations
+  long linear_setups = 0;         // CVODE's factorisations of the Newton matrix
   long belt_unconverged = 0;
   double wall_time_s = 0;
   double energy_dissipated_J = 0;   // joints and contacts (bookkeeping state)
