@@ -22,12 +22,13 @@ namespace psos {
 
 namespace {
 
-// Context of the C callback: the model and what the evaluations report back.
+// Context of the C callbacks: the model and what the evaluations report back.
 struct CallbackData {
   const Model* model;
   const RunSetup* setup;
   const History* history;
   IntegrationStats* stats;
+  void* cvode_mem = nullptr;
   Evaluation ev;
   std::string last_error;  // from CVODE's error handler
   std::string rhs_error;   // from the right-hand side
@@ -74,6 +75,41 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     d->rhs_error = "unknown exception in the right-hand side";
     return -1;
   }
+}
+
+// CVODE's difference-quotient Jacobian (cvLsDenseDQJac: forward differences, the same
+// increments), but only over the columns of q, q' and u: the bookkeeping integrals enter no
+// derivative, so their columns are exactly zero (CVODE has zeroed J) and cost no evaluations.
+int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
+                   N_Vector tmp1, N_Vector tmp2, N_Vector) {
+  auto* d = static_cast<CallbackData*>(user_data);
+  // The step being attempted (CVODE keeps it there during the step, retries included) and the
+  // error weights: CVODE's own minimum increment, so that J is the one CVODE would compute.
+  sunrealtype h = 0;
+  if (CVodeGetCurrentStep(d->cvode_mem, &h) != CV_SUCCESS ||
+      CVodeGetErrWeights(d->cvode_mem, tmp2) != CV_SUCCESS)
+    return -1;
+  const sunindextype n = SUNDenseMatrix_Columns(J);
+  const double uround = SUN_UNIT_ROUNDOFF, srur = std::sqrt(uround);
+  const double fnorm = N_VWrmsNorm(fy, tmp2);
+  const double min_inc =
+      fnorm != 0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(n) * fnorm : 1.0;
+  double* yp = N_VGetArrayPointer(y);
+  const double* ewt = N_VGetArrayPointer(tmp2);
+  const double* f0 = N_VGetArrayPointer(fy);
+  const double* f1 = N_VGetArrayPointer(tmp1);
+  for (int j = 0; j < kIdxDissipated; ++j) {
+    const double yj = yp[j];
+    const double inc = std::max(srur * std::abs(yj), min_inc / ewt[j]);
+    yp[j] += inc;
+    const int flag = cvode_rhs(t, y, tmp1, user_data);
+    yp[j] = yj;
+    if (flag != 0) return flag;
+    const double inv = 1.0 / inc;
+    double* col = SUNDenseMatrix_Column(J, j);
+    for (sunindextype i = 0; i < n; ++i) col[i] = inv * (f1[i] - f0[i]);
+  }
+  return 0;
 }
 
 void cvode_error_handler(int, const char*, const char*, char* msg, void* user_data) {
@@ -170,8 +206,9 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
                      double t1, StateVector& y, const std::vector<double>& touts,
                      const OutputFn& output, IntegrationStats& stats) {
   const SolverParams& sp = model.solver;
-  CallbackData data{&model, &setup, &history, &stats, {}, {}, {}};
+  CallbackData data{&model, &setup, &history, &stats, nullptr, {}, {}, {}};
   Cvode cv(kStateSize);
+  data.cvode_mem = cv.mem();
   Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y())) = y;
   // Absolute tolerances per state group.
   double* atol = N_VGetArrayPointer(cv.atol());
@@ -186,6 +223,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   check_flag(CVodeSetUserData(cv.mem(), &data), "CVodeSetUserData");
   check_flag(CVodeSetErrHandlerFn(cv.mem(), cvode_error_handler, &data), "CVodeSetErrHandlerFn");
   check_flag(CVodeSetLinearSolver(cv.mem(), cv.ls(), cv.A()), "CVodeSetLinearSolver");
+  check_flag(CVodeSetJacFn(cv.mem(), cvode_jacobian), "CVodeSetJacFn");
   check_flag(CVodeSetMaxNumSteps(cv.mem(), sp.max_steps), "CVodeSetMaxNumSteps");
   check_flag(CVodeSetMaxStep(cv.mem(), sp.max_step_s), "CVodeSetMaxStep");
   check_flag(CVodeSetMaxErrTestFails(cv.mem(), 20), "CVodeSetMaxErrTestFails");

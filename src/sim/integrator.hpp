@@ -12,7 +12,7 @@ namespace psos {
 struct IntegrationStats {
   long steps = 0;
   long rhs_evaluations = 0;
-  long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians (kStateSize rhs each)
+  long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians (one rhs per column)
   long error_test_failures = 0;
   long convergence_failures = 0;
   long nonlinear_iterations = 0;  // CVODE: Newton iterations (one rhs each)
