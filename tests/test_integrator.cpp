@@ -6,6 +6,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include <limits>
+#include <string>
+
+#include "sim/error.hpp"
 #include "sim/simulate.hpp"
 #include "test_support.hpp"
 
@@ -45,6 +49,35 @@ TEST(Integrator, CvodeAndRk4AgreeOnUnbeltedContactPeaks) {
   // The runs are the same physics: the same head injury measure to a few percent.
   EXPECT_NEAR(a.metrics.at("head_accel_peak_g"), b.metrics.at("head_accel_peak_g"),
               0.03 * b.metrics.at("head_accel_peak_g"));
+}
+
+// A failing CVODE run says when and which state components had the largest weighted local
+// errors. Unbelted, CVODE integrates q, q' and the bookkeeping integrals only: the names are
+// those of the full state, and no belt unknown is among them.
+TEST(Integrator, CvodeFailureNamesTheWorstStateComponents) {
+  Model model = test::load_config("unbelted.json");
+  bool poisoned = false;
+  for (ContactPair& c : model.contacts)
+    if (model.surfaces[c.surface].name == "windshield") {  // touched in the crash, not when seated
+      c.law.friction = std::numeric_limits<double>::quiet_NaN();
+      poisoned = true;
+    }
+  ASSERT_TRUE(poisoned);
+  std::string message;
+  try {
+    simulate(model);
+  } catch (const SimulationError& e) {
+    message = e.what();
+  }
+  std::printf("%s\n", message.c_str());
+  ASSERT_NE(message.find("CVODE failed at t = 0."), std::string::npos) << message;
+  const auto at = message.find("largest weighted local errors: ");
+  ASSERT_NE(at, std::string::npos) << message;
+  const std::string worst = message.substr(at);
+  EXPECT_EQ(worst.find("n/a"), std::string::npos) << worst;
+  EXPECT_EQ(worst.find('?'), std::string::npos) << worst;
+  for (const char* belt : {"da1", "dc1", "db12"})
+    EXPECT_EQ(worst.find(belt), std::string::npos) << worst;
 }
 
 }  // namespace

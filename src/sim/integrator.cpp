@@ -22,13 +22,42 @@ namespace psos {
 
 namespace {
 
+// Which components of the full state CVODE integrates, in order: q, q', the belt unknowns u
+// only when the belt is active, and the bookkeeping integrals last. Without the belt nothing
+// depends on u (its derivative -u / 1 ms only relaxes it to zero, and it starts at zero), so it
+// is left out and keeps its value; that shrinks the Newton system from 33 to 23 unknowns.
+class Layout {
+ public:
+  explicit Layout(bool belt_active) {
+    for (int i = 0; i < kStateSize; ++i)
+      if (belt_active || i < kIdxBelt || i >= kIdxDissipated) full_.push_back(i);
+  }
+  int size() const { return static_cast<int>(full_.size()); }
+  /// Number of components before the bookkeeping integrals: the Jacobian columns that have to
+  /// be computed (nothing depends on the bookkeeping integrals).
+  int dynamic() const { return size() - (kStateSize - kIdxDissipated); }
+  int full_index(int k) const { return full_[k]; }
+  void pack(const StateVector& y, double* p) const {
+    for (int k = 0; k < size(); ++k) p[k] = y[full_[k]];
+  }
+  /// Leaves the components CVODE does not integrate alone.
+  void unpack(const double* p, StateVector& y) const {
+    for (int k = 0; k < size(); ++k) y[full_[k]] = p[k];
+  }
+
+ private:
+  std::vector<int> full_;
+};
+
 // Context of the C callbacks: the model and what the evaluations report back.
 struct CallbackData {
   const Model* model;
   const RunSetup* setup;
   const History* history;
   IntegrationStats* stats;
+  const Layout* layout;
   void* cvode_mem = nullptr;
+  StateVector y_full;  // the full state of an evaluation (components CVODE leaves out stay)
   Evaluation ev;
   std::string last_error;  // from CVODE's error handler
   std::string rhs_error;   // from the right-hand side
@@ -48,22 +77,23 @@ std::vector<double> output_times(double t0, double t1, double dt) {
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* d = static_cast<CallbackData*>(user_data);
   try {
-    Eigen::Map<const StateVector> ym(N_VGetArrayPointer(y));
+    const Layout& layout = *d->layout;
+    layout.unpack(N_VGetArrayPointer(y), d->y_full);
     StateVector yd;
-    evaluate(*d->model, *d->setup, *d->history, t, ym, d->ev, yd);
+    evaluate(*d->model, *d->setup, *d->history, t, d->y_full, d->ev, yd);
     ++d->stats->rhs_evaluations;
     // Every evaluation counts for the belt diagnostics, trial states of the integrator included
     // (an upper bound of the residual at the accepted steps).
     d->stats->record(d->ev);
     if (!d->ev.belt.converged) ++d->stats->belt_unconverged;
-    if (!yd.allFinite()) {
-      int bad = 0;
-      for (int i = 0; i < kStateSize; ++i)
-        if (!std::isfinite(yd[i])) bad = i;
-      d->rhs_error = fmt::format("non-finite derivative of {} at t = {:.6f} s", state_name(bad), t);
-      return 1;
-    }
-    Eigen::Map<StateVector>(N_VGetArrayPointer(ydot)) = yd;
+    double* out = N_VGetArrayPointer(ydot);
+    layout.pack(yd, out);
+    for (int k = 0; k < layout.size(); ++k)
+      if (!std::isfinite(out[k])) {
+        d->rhs_error = fmt::format("non-finite derivative of {} at t = {:.6f} s",
+                                   state_name(layout.full_index(k)), t);
+        return 1;
+      }
     return 0;
   } catch (const SimulationError& e) {
     d->rhs_error = e.what();
@@ -78,8 +108,9 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
 }
 
 // CVODE's difference-quotient Jacobian (cvLsDenseDQJac: forward differences, the same
-// increments), but only over the columns of q, q' and u: the bookkeeping integrals enter no
-// derivative, so their columns are exactly zero (CVODE has zeroed J) and cost no evaluations.
+// increments), but only over the columns of q, q' and (with the belt) u: the bookkeeping
+// integrals enter no derivative, so their columns are exactly zero (CVODE has zeroed J) and cost
+// no evaluations.
 int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
                    N_Vector tmp1, N_Vector tmp2, N_Vector) {
   auto* d = static_cast<CallbackData*>(user_data);
@@ -92,13 +123,14 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
   const sunindextype n = SUNDenseMatrix_Columns(J);
   const double uround = SUN_UNIT_ROUNDOFF, srur = std::sqrt(uround);
   const double fnorm = N_VWrmsNorm(fy, tmp2);
+  // (CVODE takes the length of its vector; that of the full state goes with the norm.)
   const double min_inc =
-      fnorm != 0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(n) * fnorm : 1.0;
+      fnorm != 0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(kStateSize) * fnorm : 1.0;
   double* yp = N_VGetArrayPointer(y);
   const double* ewt = N_VGetArrayPointer(tmp2);
   const double* f0 = N_VGetArrayPointer(fy);
   const double* f1 = N_VGetArrayPointer(tmp1);
-  for (int j = 0; j < kIdxDissipated; ++j) {
+  for (int j = 0; j < d->layout->dynamic(); ++j) {
     const double yj = yp[j];
     const double inc = std::max(srur * std::abs(yj), min_inc / ewt[j]);
     yp[j] += inc;
@@ -117,12 +149,21 @@ void cvode_error_handler(int, const char*, const char*, char* msg, void* user_da
   d->last_error = msg ? msg : "";
 }
 
+// CVODE's error and convergence norm: the weighted RMS norm of the full state, whichever of its
+// components CVODE integrates (the ones it leaves out have no error). The tolerances thus mean
+// the same with and without the belt unknowns, and leaving them out changes no step.
+sunrealtype full_state_wrms_norm(N_Vector x, N_Vector w) {
+  return std::sqrt(N_VWSqrSumLocal_Serial(x, w) / kStateSize);
+}
+
 // RAII owner of the SUNDIALS objects of one integration.
 class Cvode {
  public:
   explicit Cvode(int n) {
     if (SUNContext_Create(nullptr, &ctx_) != 0) throw SimulationError("SUNContext_Create failed");
     y_ = N_VNew_Serial(n, ctx_);
+    // Before CVodeInit: CVODE's vectors are clones of y and inherit the norm.
+    if (y_) y_->ops->nvwrmsnorm = full_state_wrms_norm;
     atol_ = N_VNew_Serial(n, ctx_);
     mem_ = CVodeCreate(CV_BDF, ctx_);
     A_ = SUNDenseMatrix(n, n, ctx_);
@@ -160,7 +201,8 @@ void check_flag(int flag, const char* what) {
 }
 
 // The integration failed: say when and which components had the largest weighted error.
-[[noreturn]] void throw_cvode_failure(const Cvode& cv, int flag, const CallbackData& data) {
+[[noreturn]] void throw_cvode_failure(const Cvode& cv, const Layout& layout, int flag,
+                                      const CallbackData& data) {
   sunrealtype t = 0;
   CVodeGetCurrentTime(cv.mem(), &t);
   N_Vector w = N_VClone(cv.y()), e = N_VClone(cv.y());
@@ -169,13 +211,13 @@ void check_flag(int flag, const char* what) {
       CVodeGetEstLocalErrors(cv.mem(), e) == CV_SUCCESS) {
     const double* wp = N_VGetArrayPointer(w);
     const double* ep = N_VGetArrayPointer(e);
-    std::vector<int> idx(kStateSize);
+    std::vector<int> idx(layout.size());
     std::iota(idx.begin(), idx.end(), 0);
     std::sort(idx.begin(), idx.end(), [&](int a, int b) {
       return std::abs(wp[a] * ep[a]) > std::abs(wp[b] * ep[b]);
     });
-    for (int k = 0; k < 3; ++k)
-      worst += fmt::format("{}{} ({:.3g})", k ? ", " : "", state_name(idx[k]),
+    for (int k = 0; k < std::min(3, layout.size()); ++k)
+      worst += fmt::format("{}{} ({:.3g})", k ? ", " : "", state_name(layout.full_index(idx[k])),
                            std::abs(wp[idx[k]] * ep[idx[k]]));
   }
   N_VDestroy(w);
@@ -206,17 +248,20 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
                      double t1, StateVector& y, const std::vector<double>& touts,
                      const OutputFn& output, IntegrationStats& stats) {
   const SolverParams& sp = model.solver;
-  CallbackData data{&model, &setup, &history, &stats, nullptr, {}, {}, {}};
-  Cvode cv(kStateSize);
+  const Layout layout(setup.belt_active);
+  const int n = layout.size();
+  CallbackData data{&model, &setup, &history, &stats, &layout, nullptr, y, {}, {}, {}};
+  Cvode cv(n);
   data.cvode_mem = cv.mem();
-  Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y())) = y;
+  layout.pack(y, N_VGetArrayPointer(cv.y()));
   // Absolute tolerances per state group.
   double* atol = N_VGetArrayPointer(cv.atol());
-  for (int i = 0; i < kStateSize; ++i) {
-    if (i < kIdxQd) atol[i] = sp.atol_position_m;
-    else if (i < kIdxBelt) atol[i] = sp.atol_velocity_mps;
-    else if (i < kIdxDissipated) atol[i] = sp.atol_belt;
-    else atol[i] = 1e3;  // bookkeeping integrals take no part in step-size control
+  for (int k = 0; k < n; ++k) {
+    const int i = layout.full_index(k);
+    if (i < kIdxQd) atol[k] = sp.atol_position_m;
+    else if (i < kIdxBelt) atol[k] = sp.atol_velocity_mps;
+    else if (i < kIdxDissipated) atol[k] = sp.atol_belt;
+    else atol[k] = 1e3;  // bookkeeping integrals take no part in step-size control
   }
   check_flag(CVodeInit(cv.mem(), cvode_rhs, t0, cv.y()), "CVodeInit");
   check_flag(CVodeSVtolerances(cv.mem(), sp.rtol, cv.atol()), "CVodeSVtolerances");
@@ -239,14 +284,17 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   StateVector yd;
   Evaluation ev;
   std::size_t next_out = 0;
-  // Output state: an N_Vector view of yo (N_VDestroy leaves the borrowed data alone).
-  StateVector yo;
+  // Output state: the interpolated packed state, unpacked into yo (whose components CVODE
+  // leaves out keep their initial values).
+  StateVector yo = y;
   const std::unique_ptr<std::remove_pointer_t<N_Vector>, void (*)(N_Vector)> dky(
-      N_VMake_Serial(kStateSize, yo.data(), cv.ctx()), N_VDestroy);
+      N_VNew_Serial(n, cv.ctx()), N_VDestroy);
+  if (!dky) throw SimulationError("CVODE allocation failed");
   auto emit_until = [&](double t_reached) {
     while (next_out < touts.size() && touts[next_out] <= t_reached * (1 + 1e-14) + 1e-15) {
       const double to = std::min(touts[next_out], t_reached);
-      CVodeGetDky(cv.mem(), to, 0, dky.get());  // interpolates straight into yo
+      CVodeGetDky(cv.mem(), to, 0, dky.get());
+      layout.unpack(N_VGetArrayPointer(dky.get()), yo);
       evaluate(model, setup, history, to, yo, ev, yd);
       stats.record(ev);
       if (output) output(to, yo, ev);
@@ -260,19 +308,20 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
     next_out = 1;
   }
   double t = t0;
+  StateVector ym = y;  // the state at the end of the last accepted step
   for (double tstop : stops) {
     check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
     while (t < tstop) {
       sunrealtype tret = 0;
       const int flag = CVode(cv.mem(), tstop, cv.y(), &tret, CV_ONE_STEP);
-      if (flag < 0) throw_cvode_failure(cv, flag, data);
+      if (flag < 0) throw_cvode_failure(cv, layout, flag, data);
       // One-step mode bypasses CVODE's own step limit: /solver/max_steps is enforced here.
       if (++stats.steps > sp.max_steps)
         throw SimulationError(fmt::format("t = {:.6f} s: more than /solver/max_steps = {} steps",
                                           tret, sp.max_steps));
       t = tret;
       // Accepted step: update the history from the state at its end, then the outputs.
-      const StateVector ym = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
+      layout.unpack(N_VGetArrayPointer(cv.y()), ym);
       update_history(model, setup, ym, history);
       emit_until(t);
     }
@@ -282,7 +331,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
     }
   }
   emit_until(t1);
-  y = Eigen::Map<StateVector>(N_VGetArrayPointer(cv.y()));
+  layout.unpack(N_VGetArrayPointer(cv.y()), y);
   add_counters(cv, stats);
 }
 
