@@ -110,5 +110,22 @@ TEST(BeltGeometry, ChordSensitivitiesMatchCentralDifferencesOfTheFixedPoint) {
   }
 }
 
+// The 2-D lap belt folds by nearly 180 degrees over the pelvis node B5. However far the pelvis
+// turns (its reference direction `side` turns with it), the fold keeps its bisector: the node
+// does not jump to the chord rule, which at a fold would turn the element by up to 90 degrees.
+TEST(BeltGeometry, AFoldedNodeKeepsItsBisectorHoweverItsReferenceTurns) {
+  BeltGeometryInput in = standard_geometry();
+  const BeltGeometry g0 = solve_belt_geometry(in);
+  ASSERT_GT(g0.wrap[3], 2.5);  // rad: the lap belt's fold at B5
+  const Vec2 side0 = in.side[3];
+  for (int deg = 0; deg <= 170; deg += 10) {
+    in.side[3] = rotate(-deg * 3.14159265358979 / 180.0, side0);
+    const BeltGeometry g = solve_belt_geometry(in);
+    ASSERT_TRUE(g.converged);
+    EXPECT_FALSE(g.lift_off[3]) << deg << " deg";
+    expect_same_nodes(g, g0, 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace psos

@@ -34,7 +34,11 @@ NodeRule node_rule(int k, const Vec2& n, const Vec2& X, const Vec2& P, const Vec
   const Vec2 eb = lb > 0 ? Vec2(b / lb) : Vec2(0, 0);
   const Vec2 s = ea + eb;
   const double ls = s.norm();
-  if (ls > 1e-9 && sigma * s.dot(side) > 0) {
+  // The bisector holds while it points to the body's side, and always where the belt folds by more
+  // than a right angle (ea . eb > 0): there the bend's direction is unambiguous, and the chord
+  // rule would turn the element by up to 90 degrees at once (a node jump of about its length).
+  // The 2-D lap belt folds by nearly 180 degrees at B5, and the tongue B4 by about 165.
+  if (ls > 1e-9 && (sigma * s.dot(side) > 0 || ea.dot(eb) > 0)) {
     // Bisector: d = sigma s / |s| with s the sum of the unit vectors towards the neighbours.
     const Vec2 u = s / ls;
     r.d = sigma * u;
