@@ -349,5 +349,42 @@ TEST(BeltSlack, FittedSlackCarriesNoForceWhileTheTorsoMovesIntoIt) {
   expect_all_forces_zero(s);
 }
 
+// Webbing loaded to 9 % and now at about a third of that lies in the permanent set of its
+// unloading branch: loose, with no elastic force. Moving back, the torso shortens it, and loose
+// webbing cannot push: every webbing force is exactly zero (the regularising damping acts in
+// tension only). Moving forward, it is stretched again and the regularising force pulls.
+TEST(BeltSlack, LooseWebbingInItsPermanentSetNeverPushes) {
+  for (const double vx : {-2.0, 2.0}) {
+    BeltRig r = capstan_rig();
+    for (auto& w : r.belt.webbing) {
+      w.elastic = ElementLaw::Elastic::kTable;
+      w.loading = Table{{0.0, 0.1}, {0.0, 1e4}};
+      w.unloading = Table{{0.05, 0.1}, {0.0, 1e4}};  // 50 % permanent set
+      w.regularization_damping = kTau * 1e5;
+    }
+    for (int i = 0; i < 3; ++i) r.p_VC[i] += Vec2(0.03, 0.0);
+    const BeltSolution at_rest = r.solve();
+    for (int j = 0; j < 5; ++j) {
+      ASSERT_GT(at_rest.strain[j], 0.0) << "b" << j + 1;
+      r.history.strain_max[j] = 3 * at_rest.strain[j];
+      ASSERT_LT(at_rest.strain[j], 0.5 * r.history.strain_max[j]);
+    }
+    for (int i = 0; i < 3; ++i) r.v_VC[i] = {vx, 0.0};
+    const BeltSolution s = r.solve();
+    SCOPED_TRACE(vx);
+    EXPECT_TRUE(s.converged);
+    EXPECT_TRUE(s.u_dot.allFinite());
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_GE(s.F_b[j], 0.0) << "b" << j + 1;
+      if (vx < 0) {
+        EXPECT_EQ(s.F_b[j], 0.0) << "b" << j + 1;
+      }
+    }
+    if (vx > 0) {
+      EXPECT_GT(*std::max_element(s.F_b.begin(), s.F_b.end()), 1.0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace psos

@@ -164,14 +164,18 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       f.strain_rate[j] = v;
       f.b[j] = 0.0;
       if (strain[j] <= 0) continue;  // slack: no force at all
-      // Webbing carries tension only; in the permanent set of its unloading branch it is loose
-      // and carries only the regularising force.
+      // Webbing carries tension only: in the permanent set of its unloading branch it is loose
+      // and carries only the regularising force, and only while that pulls (a loose segment
+      // being shortened carries nothing, as a slack one does).
       const double phys = el_b[j] + rate_force(law, v);
       const bool taut = el_b[j] > 0 && phys > 0;
-      f.b[j] = (taut ? phys : 0.0) + law.regularization_damping * v;
-      if (with_derivative)
-        f.d.row(6 + j) =
-            ((taut ? rate_force_slope(law, v) : 0.0) + law.regularization_damping) * S.row(j);
+      const double total = (taut ? phys : 0.0) + law.regularization_damping * v;
+      if (total > 0) {
+        f.b[j] = total;
+        if (with_derivative)
+          f.d.row(6 + j) =
+              ((taut ? rate_force_slope(law, v) : 0.0) + law.regularization_damping) * S.row(j);
+      }
     }
     for (int i = 0; i < 3; ++i) {
       const ElementLaw& al = belt.anchor[i];
