@@ -78,8 +78,14 @@ void BM_UnbeltedCvode(benchmark::State& state) { run(state, load("unbelted.json"
 void BM_UnbeltedRk4_10us(benchmark::State& state) {
   run(state, load("unbelted.json", {"/solver/method=\"rk4\"", "/solver/step_s=1e-5"}));
 }
-// 200 ms standard case (belted); RK4 at a step that matches CVODE's accuracy on peak F_b1.
+// 200 ms standard case (belted). RK4 at matched accuracy: against a tight CVODE reference
+// (rtol 1e-7, every atol 100 times smaller) the peaks of F_b1, F_b4, head acceleration, HIC36,
+// chest deflection, head excursion and elongation are within 1.9e-4 with CVODE's defaults and
+// within 1.2e-4 with RK4 at 50 us (8.4e-5 at 20 us; 6e-2 on HIC36 at 100 us).
 void BM_StandardCaseCvode(benchmark::State& state) { run(state, load("standard_case.json")); }
+void BM_StandardCaseRk4_50us(benchmark::State& state) {
+  run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=5e-5"}));
+}
 void BM_StandardCaseRk4_20us(benchmark::State& state) {
   run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=2e-5"}));
 }
@@ -94,6 +100,10 @@ BENCHMARK(BM_UnbeltedRk4_10us)
 BENCHMARK(BM_StandardCaseCvode)
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_StandardCaseRk4_50us)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 BENCHMARK(BM_StandardCaseRk4_20us)
     ->Unit(benchmark::kMillisecond)
