@@ -127,5 +127,20 @@ TEST(BeltGeometry, AFoldedNodeKeepsItsBisectorHoweverItsReferenceTurns) {
   }
 }
 
+// Started from a nearby solution (the last accepted step's, in a run), Newton reaches the same
+// geometry as from its own start, in fewer iterations.
+TEST(BeltGeometry, AStartFromANearbySolutionReachesTheSameGeometry) {
+  BeltGeometryInput in = standard_geometry();
+  const BeltGeometry before = solve_belt_geometry(in);
+  for (auto& b : in.base) b += Vec2(0.002, -0.001);  // the torso 2 mm further forward
+  const BeltGeometry cold = solve_belt_geometry(in);
+  in.start = &before.n;
+  const BeltGeometry warm = solve_belt_geometry(in);
+  ASSERT_TRUE(cold.converged);
+  ASSERT_TRUE(warm.converged);
+  expect_same_nodes(warm, cold, 1e-12);
+  EXPECT_LT(warm.iterations, cold.iterations);
+}
+
 }  // namespace
 }  // namespace psos

@@ -30,7 +30,8 @@ Vec2 unit(const Vec2& v) {
 }
 
 BeltGeometryInput geometry_input(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
-                                 const BeltVector& u, const std::array<Vec2, 4>& side) {
+                                 const BeltVector& u, const std::array<Vec2, 4>& side,
+                                 const std::array<Vec2, 4>* start) {
   BeltGeometryInput in;
   in.base = {p_VC[0], p_VC[1], belt.a2_m, p_VC[2]};
   in.offset = {belt.c_length_m[0] - u[kDc1], belt.c_length_m[1] - u[kDc2],
@@ -38,14 +39,16 @@ BeltGeometryInput geometry_input(const BeltParams& belt, const std::array<Vec2, 
   in.a1 = belt.a1_m;
   in.a3 = belt.a3_m;
   in.side = side;
+  in.start = start;
   return in;
 }
 
 Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
                           const BeltVector& u, const std::array<Vec2, 4>& side,
+                          const std::array<Vec2, 4>* start = nullptr,
                           BeltGeometrySensitivity* sens = nullptr) {
   Geometry g;
-  g.nodes = solve_belt_geometry(geometry_input(belt, p_VC, u, side), sens);
+  g.nodes = solve_belt_geometry(geometry_input(belt, p_VC, u, side, start), sens);
   g.len = g.nodes.chord;
   g.len[0] -= u[kDa1];
   g.len[4] -= u[kDa3];
@@ -96,10 +99,8 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   // Position stage: geometry, and its exact sensitivities to the node unknowns and to the motion
   // of the torso points.
   BeltGeometrySensitivity sens;
-  // Always from the same start (not from the last step's solution): where the belt folds sharply
-  // the bisector rule can have two solutions, and a start that depends on the past would let the
-  // nodes jump between them.
-  const Geometry geo = compute_geometry(belt, p_VC, u, n_ref, &sens);
+  const Geometry geo = compute_geometry(
+      belt, p_VC, u, n_ref, history.has_node_dir ? &history.node_dir : nullptr, &sens);
   const BeltGeometry& g = geo.nodes;
   Eigen::Matrix<double, 5, 4> dlen_du;
   for (int c = 0; c < 4; ++c) dlen_du.col(c) = kOffsetSign[c] * sens.dchord_doffset.col(c);
@@ -368,6 +369,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   sol.p_VB[0] = belt.a1_m + u[kDa1] * unit(g.node[0] - belt.a1_m);
   sol.p_VB[5] = belt.a3_m + u[kDa3] * unit(g.node[3] - belt.a3_m);
   sol.n_c = {g.n[0], g.n[1], g.n[3]};
+  sol.n_node = g.n;
   double res = 0;
   for (int i = 0; i < 6; ++i) res = std::max(res, std::abs(r[i]));
   for (int k = 0; k < 4; ++k)
@@ -399,6 +401,8 @@ void update_belt_history(const std::array<double, 5>& strain, const BeltVector& 
 
 void remember_belt_solution(const BeltSolution& solution, BeltHistory& history) {
   history.mode = solution.mode;
+  history.node_dir = solution.n_node;
+  history.has_node_dir = true;
 }
 
 }  // namespace psos

@@ -36,6 +36,10 @@ struct BeltHistory {
   /// rules, and only where two modes are both consistent (inside the dead zones) does the
   /// previous one persist.
   std::array<GlideMode, 4> mode{};
+  /// Element directions at B2..B5 at the last accepted step, where the next step's geometry
+  /// solve starts (it converges to 1e-13 rad from there); none before the first.
+  std::array<Vec2, 4> node_dir{};
+  bool has_node_dir = false;
 };
 
 /// Unstretched lengths of b1..b5 at zero gliding, fixed when the belt is fitted at t = 0.
@@ -53,6 +57,7 @@ struct BeltSolution {
   std::array<double, 5> F_b{}, strain{}, strain_rate{}, length_m{}, rest_length_m{};
   std::array<Vec2, 6> p_VB{};               // nodes B1..B6
   std::array<Vec2, 3> n_c{};                // unit direction of c1..c3, from C_i to its node
+  std::array<Vec2, 4> n_node{};             // element directions at B2..B5 (c1, c2, a2, c3)
   std::array<double, 4> wrap_rad{};         // wrap angle at B2..B5
   std::array<GlideMode, 4> mode{};
   double residual_max_N = 0;                // largest residual of equations (1)
@@ -80,8 +85,8 @@ std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
 void update_belt_history(const std::array<double, 5>& strain, const BeltVector& u,
                          BeltHistory& history);
 
-/// Keeps what the next step's mode iteration starts from: the glide modes of a solution at (or,
-/// for CVODE, the corrector's last iterate of) an accepted step.
+/// Keeps what the next step's belt solves start from: the glide modes and element directions of
+/// a solution at (or, for CVODE, the corrector's last iterate of) an accepted step.
 void remember_belt_solution(const BeltSolution& solution, BeltHistory& history);
 
 }  // namespace psos

@@ -192,6 +192,10 @@ BeltGeometry belt_geometry_fixed_point(const BeltGeometryInput& in, int max_swee
 BeltGeometry solve_belt_geometry(const BeltGeometryInput& in, BeltGeometrySensitivity* sens) {
   BeltGeometry g;
   for (int k = 0; k < 4; ++k) {
+    if (in.start) {
+      g.n[k] = (*in.start)[k].normalized();
+      continue;
+    }
     const Vec2 P = k == 0 ? in.a1 : in.base[k - 1], N = k == 3 ? in.a3 : in.base[k + 1];
     g.n[k] = node_rule(k, Vec2(1, 0), in.base[k], P, N, in.side[k], false).d;
   }

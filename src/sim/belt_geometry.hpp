@@ -26,6 +26,9 @@ struct BeltGeometryInput {
   std::array<double, 4> offset{};
   Vec2 a1{0, 0}, a3{0, 0};
   std::array<Vec2, 4> side;
+  /// Element directions to start Newton from (a nearby solution), or none: then the directions
+  /// each element would have with the base points as its neighbours.
+  const std::array<Vec2, 4>* start = nullptr;
 };
 
 /// Sign of each element direction relative to the sum of the belt unit vectors at its node:
