@@ -11,7 +11,7 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
-find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
@@ -31,8 +31,7 @@ target_compile_options(psos_sim PRIVATE ${PSOS_WARNINGS})
 target_compile_definitions(psos_sim PUBLIC JSON_DIAGNOSTICS=1 EIGEN_INITIALIZE_MATRICES_BY_ZERO
   PSOS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(psos_sim PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared)
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared)
 
 # Optimization and sweeps (src/opt).
 file(GLOB PSOS_OPT_SOURCES CONFIGURE_DEPENDS src/opt/*.cpp)

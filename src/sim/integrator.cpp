@@ -4,9 +4,10 @@
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cstdlib>
 #include <cmath>
@@ -49,6 +50,90 @@ class Layout {
   std::vector<int> full_;
 };
 
+// The Newton systems (I - gamma J) x = b of CVODE's BDF corrector, solved by block elimination.
+// The packed state is [q, v = q', u (with the belt), w (bookkeeping integrals)] and
+// f = [v, a, g, c]: q' = v exactly and nothing depends on w, so J has the rows
+//   q: [0 I 0 0],  v: [A B E 0],  u: [F G H 0],  w: [Cq Cv Cu 0].
+// The q rows give x_q = b_q + gamma x_v; substituted into the v and u rows, with r = [v, u],
+// J_rq = [A; F] and J_rr = [B E; G H]:
+//   R x_r = b_r + gamma J_rq b_q,  R = I - gamma J_rr - gamma^2 [J_rq 0],
+// and then the w rows give x_w = b_w + gamma (Cq x_q + Cv x_v + Cu x_u). The LU is that of R,
+// 10 x 10 without the belt and 20 x 20 with it, instead of 23 x 23 or 33 x 33.
+class NewtonSystem {
+ public:
+  explicit NewtonSystem(const Layout& layout)
+      : n_(layout.size()), nd_(layout.dynamic()), nr_(nd_ - kNumDof) {}
+  /// The gamma of the next factor(), which the solves then use (CVODE rescales their results
+  /// when its gamma has moved on since, as for any direct solver).
+  void set_gamma(double gamma) { gamma_ = gamma; }
+  /// Factors R for the Jacobian J (the dense n x n matrix, column-major); false if singular.
+  bool factor(const double* J) {
+    const auto Jm = jacobian(J);
+    R_ = -gamma_ * Jm.block(kNumDof, kNumDof, nr_, nr_);
+    R_.diagonal().array() += 1.0;
+    R_.leftCols(kNumDof) -= gamma_ * gamma_ * Jm.block(kNumDof, 0, nr_, kNumDof);
+    lu_.compute(R_);
+    // Like the dense LU, fail on an exactly zero (or here also non-finite) pivot.
+    const auto pivots = lu_.matrixLU().diagonal().array();
+    return pivots.isFinite().all() && (pivots != 0.0).all();
+  }
+  /// x = (I - gamma J)^-1 b with the J and gamma of the last factor() (x may be b).
+  void solve(const double* J, const double* b, double* x) const {
+    const auto Jm = jacobian(J);
+    const Eigen::Map<const Eigen::VectorXd> bv(b, n_);
+    Eigen::Map<Eigen::VectorXd> xv(x, n_);
+    const Reduced br =
+        bv.segment(kNumDof, nr_) + gamma_ * Jm.block(kNumDof, 0, nr_, kNumDof) * bv.head(kNumDof);
+    const Reduced xr = lu_.solve(br);
+    xv.head(kNumDof) = bv.head(kNumDof) + gamma_ * xr.head(kNumDof);
+    xv.segment(kNumDof, nr_) = xr;
+    xv.tail(n_ - nd_) =
+        bv.tail(n_ - nd_) + gamma_ * Jm.bottomLeftCorner(n_ - nd_, nd_) * xv.head(nd_);
+  }
+
+ private:
+  static constexpr int kMaxReduced = kNumDof + kBeltUnknowns;  // v and u
+  // Dynamic size (10 or 20) in fixed storage: no heap allocation in the callbacks.
+  using ReducedMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxReduced, kMaxReduced>;
+  using Reduced = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxReduced, 1>;
+  static_assert(kIdxQ == 0 && kIdxQd == kNumDof && kIdxBelt == 2 * kNumDof,
+                "the packed state starts with q, q' and u");
+
+  Eigen::Map<const Eigen::MatrixXd> jacobian(const double* J) const { return {J, n_, n_}; }
+
+  int n_, nd_, nr_;  // packed size, dynamic components (q, v, u), reduced size (v, u)
+  double gamma_ = 0;
+  ReducedMatrix R_;
+  Eigen::PartialPivLU<ReducedMatrix> lu_;
+};
+
+// The NewtonSystem as a direct SUNLinearSolver. CVODE hands it the matrix the linear-system
+// function (cvode_linsys) fills, which here is J itself, in setup (factor) and solve.
+SUNLinearSolver make_newton_solver(NewtonSystem& system, SUNContext ctx) {
+  SUNLinearSolver ls = SUNLinSolNewEmpty(ctx);
+  if (!ls) return nullptr;
+  ls->content = &system;  // not owned
+  ls->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  ls->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  ls->ops->setup = [](SUNLinearSolver s, SUNMatrix J) {
+    return static_cast<NewtonSystem*>(s->content)->factor(SUNDenseMatrix_Data(J))
+               ? SUNLS_SUCCESS
+               : SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries with a smaller step
+  };
+  ls->ops->solve = [](SUNLinearSolver s, SUNMatrix J, N_Vector x, N_Vector b, sunrealtype) {
+    static_cast<const NewtonSystem*>(s->content)
+        ->solve(SUNDenseMatrix_Data(J), N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+    return SUNLS_SUCCESS;
+  };
+  ls->ops->free = [](SUNLinearSolver s) {
+    s->content = nullptr;
+    SUNLinSolFreeEmpty(s);
+    return SUNLS_SUCCESS;
+  };
+  return ls;
+}
+
 // Context of the C callbacks: the model and what the evaluations report back.
 struct CallbackData {
   const Model* model;
@@ -56,11 +141,13 @@ struct CallbackData {
   const History* history;
   IntegrationStats* stats;
   const Layout* layout;
+  NewtonSystem* newton;
   void* cvode_mem = nullptr;
+  bool jacobian_valid = false;  // the dense matrix holds a complete J
   StateVector y_full;  // the full state of an evaluation (components CVODE leaves out stay)
-  Evaluation ev;
-  std::string last_error;  // from CVODE's error handler
-  std::string rhs_error;   // from the right-hand side
+  Evaluation ev{};
+  std::string last_error{};  // from CVODE's error handler
+  std::string rhs_error{};   // from the right-hand side
 };
 
 // Output times t0 + k dt in [t0, t1] (k counted from t0, robust against accumulation).
@@ -109,8 +196,8 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
 
 // CVODE's difference-quotient Jacobian (cvLsDenseDQJac: forward differences, the same
 // increments), but only over the columns of q, q' and (with the belt) u: the bookkeeping
-// integrals enter no derivative, so their columns are exactly zero (CVODE has zeroed J) and cost
-// no evaluations.
+// integrals enter no derivative, so their columns are exactly zero (zeroed once, never written)
+// and cost no evaluations.
 int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
                    N_Vector tmp1, N_Vector tmp2, N_Vector) {
   auto* d = static_cast<CallbackData*>(user_data);
@@ -144,6 +231,27 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
   return 0;
 }
 
+// CVODE's linear-system function: J into the dense matrix when CVODE asks for a new one (jok
+// false) and gamma for the NewtonSystem, which factors its reduced matrix in the linear solver's
+// setup. CVODE's own linear-system function would copy a saved J into the matrix and form
+// I - gamma J over all 23 or 33 rows (SUNMatCopy, SUNMatScaleAddI) at every setup; with this one
+// CVODE keeps no copy of J and gamma comes as an argument instead of being read back from
+// I - gamma J. CVODE's heuristics for reusing J and rescaling the solutions stay as they are.
+int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunbooleantype jok,
+                 sunbooleantype* jcur, sunrealtype gamma, void* user_data, N_Vector tmp1,
+                 N_Vector tmp2, N_Vector tmp3) {
+  auto* d = static_cast<CallbackData*>(user_data);
+  // (A J whose evaluation failed half-way is never reused.)
+  *jcur = !jok || !d->jacobian_valid;
+  if (*jcur) {
+    d->jacobian_valid = false;
+    if (const int flag = cvode_jacobian(t, y, fy, J, user_data, tmp1, tmp2, tmp3)) return flag;
+    d->jacobian_valid = true;
+  }
+  d->newton->set_gamma(gamma);
+  return 0;
+}
+
 void cvode_error_handler(int, const char*, const char*, char* msg, void* user_data) {
   auto* d = static_cast<CallbackData*>(user_data);
   d->last_error = msg ? msg : "";
@@ -159,7 +267,8 @@ sunrealtype full_state_wrms_norm(N_Vector x, N_Vector w) {
 // RAII owner of the SUNDIALS objects of one integration.
 class Cvode {
  public:
-  explicit Cvode(int n) {
+  explicit Cvode(const Layout& layout) : newton_(layout) {
+    const int n = layout.size();
     if (SUNContext_Create(nullptr, &ctx_) != 0) throw SimulationError("SUNContext_Create failed");
     y_ = N_VNew_Serial(n, ctx_);
     // Before CVodeInit: CVODE's vectors are clones of y and inherit the norm.
@@ -167,7 +276,8 @@ class Cvode {
     atol_ = N_VNew_Serial(n, ctx_);
     mem_ = CVodeCreate(CV_BDF, ctx_);
     A_ = SUNDenseMatrix(n, n, ctx_);
-    ls_ = SUNLinSol_Dense(y_, A_, ctx_);
+    if (A_) SUNMatZero(A_);  // the bookkeeping columns of J
+    ls_ = make_newton_solver(newton_, ctx_);
     if (!y_ || !atol_ || !mem_ || !A_ || !ls_) throw SimulationError("CVODE allocation failed");
   }
   ~Cvode() {
@@ -187,8 +297,10 @@ class Cvode {
   SUNMatrix A() const { return A_; }
   SUNLinearSolver ls() const { return ls_; }
   SUNContext ctx() const { return ctx_; }
+  NewtonSystem* newton() { return &newton_; }
 
  private:
+  NewtonSystem newton_;  // content of ls_
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr, atol_ = nullptr;
   void* mem_ = nullptr;
@@ -250,9 +362,15 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   const SolverParams& sp = model.solver;
   const Layout layout(setup.belt_active);
   const int n = layout.size();
-  CallbackData data{&model, &setup, &history, &stats, &layout, nullptr, y, {}, {}, {}};
-  Cvode cv(n);
-  data.cvode_mem = cv.mem();
+  Cvode cv(layout);
+  CallbackData data{.model = &model,
+                    .setup = &setup,
+                    .history = &history,
+                    .stats = &stats,
+                    .layout = &layout,
+                    .newton = cv.newton(),
+                    .cvode_mem = cv.mem(),
+                    .y_full = y};
   layout.pack(y, N_VGetArrayPointer(cv.y()));
   // Absolute tolerances per state group.
   double* atol = N_VGetArrayPointer(cv.atol());
@@ -267,8 +385,10 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   check_flag(CVodeSVtolerances(cv.mem(), sp.rtol, cv.atol()), "CVodeSVtolerances");
   check_flag(CVodeSetUserData(cv.mem(), &data), "CVodeSetUserData");
   check_flag(CVodeSetErrHandlerFn(cv.mem(), cvode_error_handler, &data), "CVodeSetErrHandlerFn");
+  // The dense matrix holds J; no CVodeSetJacFn, which would switch back to CVODE's own
+  // linear-system function.
   check_flag(CVodeSetLinearSolver(cv.mem(), cv.ls(), cv.A()), "CVodeSetLinearSolver");
-  check_flag(CVodeSetJacFn(cv.mem(), cvode_jacobian), "CVodeSetJacFn");
+  check_flag(CVodeSetLinSysFn(cv.mem(), cvode_linsys), "CVodeSetLinSysFn");
   check_flag(CVodeSetMaxNumSteps(cv.mem(), sp.max_steps), "CVodeSetMaxNumSteps");
   check_flag(CVodeSetMaxStep(cv.mem(), sp.max_step_s), "CVodeSetMaxStep");
   check_flag(CVodeSetMaxErrTestFails(cv.mem(), 20), "CVodeSetMaxErrTestFails");
