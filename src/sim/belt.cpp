@@ -1,11 +1,14 @@
 #include "sim/belt.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "sim/belt_geometry.hpp"
 #include "sim/element_law.hpp"
+#include "sim/error.hpp"
 
 namespace psos {
 
@@ -113,6 +116,15 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
                         sens.dchord_dbase(j, 2 * k + 1) * v_base[k].y();
   }
   const std::array<double, 5> rest = rest_lengths(fit, u);
+  // Webbing that has glided away from a segment until less than a tenth of its fitted length
+  // is left: no belt does that; it is webbing circulating through near-zero forces, and the run
+  // must not go on as if it were a belt (rates would mean nothing, the result would look good).
+  for (int j = 0; j < 5; ++j)
+    if (!(rest[j] > 0.1 * fit.length_m[j]))
+      throw SimulationError(fmt::format(
+          "belt segment b{} has an unstretched length of {:.3f} m, below a tenth of its fitted "
+          "{:.3f} m (webbing circulating across the gliding points)",
+          j + 1, rest[j], fit.length_m[j]));
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = geo.len[j] / rest[j] - 1.0;
   const std::array<double, 3> da = {u[kDa1], u[kDa2], u[kDa3]};
@@ -171,7 +183,9 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
       const double phys = el_b[j] + rate_force(law, v);
       const bool taut = el_b[j] > 0 && phys > 0;
       const double total = (taut ? phys : 0.0) + law.regularization_damping * v;
-      if (total > 0) {
+      // Clipping taut webbing too would let a segment that shortens fast lose its force and its
+      // row at once, and webbing then circulates through it unchecked (seen at belt engagement).
+      if (taut || total > 0) {
         f.b[j] = total;
         if (with_derivative)
           f.d.row(6 + j) =
@@ -380,10 +394,12 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
 }
 
 std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
-                                   const std::array<Vec2, 3>& p_VC,
+                                   const BeltHistory& history, const std::array<Vec2, 3>& p_VC,
                                    const std::array<double, 3>& theta_C, const BeltVector& u) {
   const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
-  const Geometry g = compute_geometry(belt, p_VC, u, n_ref);
+  // The same start as the step's solves, so that the history sees the geometry they saw.
+  const Geometry g =
+      compute_geometry(belt, p_VC, u, n_ref, history.has_node_dir ? &history.node_dir : nullptr);
   const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;

@@ -78,7 +78,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
 
 /// Strains of b1..b5 for the state u (geometry only, no solve).
 std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
-                                   const std::array<Vec2, 3>& p_VC,
+                                   const BeltHistory& history, const std::array<Vec2, 3>& p_VC,
                                    const std::array<double, 3>& theta_C, const BeltVector& u);
 
 /// Updates the history after an accepted step from the webbing strains and the state u.

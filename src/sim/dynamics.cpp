@@ -195,7 +195,7 @@ void update_history(const Model& model, const RunSetup& setup, const StateVector
   std::array<double, 5> strain{};
   if (setup.belt_active) {
     const BeltBodyPoints c = belt_body_points(model, kin);
-    strain = belt_strains(model.belt, setup.belt_fit, c.p_VC, c.theta_C, u);
+    strain = belt_strains(model.belt, setup.belt_fit, history.belt, c.p_VC, c.theta_C, u);
   }
   update_belt_history(strain, u, history.belt);
 }

@@ -9,13 +9,14 @@
 
 #include <Eigen/LU>
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <memory>
-#include <type_traits>
 #include <numeric>
+#include <optional>
 #include <string>
+#include <type_traits>
 
 #include "sim/error.hpp"
 
@@ -159,6 +160,18 @@ std::vector<double> output_times(double t0, double t1, double dt) {
   return ts;
 }
 
+// Largest residual of equations (1) that a right-hand side may leave (N): the belt solve reaches
+// about 1e-9 (10 + force) N; 10 mN is the dead zone of the stick/slip switching.
+constexpr double kBeltResidualLimit_N = 1e-2;
+
+// Why an evaluation's belt solve cannot be used, or nothing.
+std::optional<std::string> belt_solve_rejected(const RunSetup& setup, const Evaluation& ev,
+                                               double t) {
+  if (!setup.belt_active || ev.belt.residual_max_N <= kBeltResidualLimit_N) return std::nullopt;
+  return fmt::format("t = {:.6f} s: belt equations (1) left a residual of {:.3g} N (limit {} N)", t,
+                     ev.belt.residual_max_N, kBeltResidualLimit_N);
+}
+
 // CVODE right-hand side: never throws. Returns 1 (recoverable) for a failed belt solve or a
 // non-finite derivative so that CVODE retries with a smaller step, -1 for anything else.
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -169,6 +182,12 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     StateVector yd;
     evaluate(*d->model, *d->setup, *d->history, t, d->y_full, d->ev, yd);
     ++d->stats->rhs_evaluations;
+    // A belt solve that leaves equations (1) unsatisfied gives rates that mean nothing: CVODE
+    // retries with a smaller step rather than integrating them.
+    if (const auto why = belt_solve_rejected(*d->setup, d->ev, t)) {
+      d->rhs_error = *why;
+      return 1;
+    }
     // Every evaluation counts for the belt diagnostics, trial states of the integrator included
     // (an upper bound of the residual at the accepted steps).
     d->stats->record(d->ev);
@@ -325,9 +344,8 @@ void check_flag(int flag, const char* what) {
     const double* ep = N_VGetArrayPointer(e);
     std::vector<int> idx(layout.size());
     std::iota(idx.begin(), idx.end(), 0);
-    std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-      return std::abs(wp[a] * ep[a]) > std::abs(wp[b] * ep[b]);
-    });
+    std::sort(idx.begin(), idx.end(),
+              [&](int a, int b) { return std::abs(wp[a] * ep[a]) > std::abs(wp[b] * ep[b]); });
     for (int k = 0; k < std::min(3, layout.size()); ++k)
       worst += fmt::format("{}{} ({:.3g})", k ? ", " : "", state_name(layout.full_index(idx[k])),
                            std::abs(wp[idx[k]] * ep[idx[k]]));
@@ -376,10 +394,14 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   double* atol = N_VGetArrayPointer(cv.atol());
   for (int k = 0; k < n; ++k) {
     const int i = layout.full_index(k);
-    if (i < kIdxQd) atol[k] = sp.atol_position_m;
-    else if (i < kIdxBelt) atol[k] = sp.atol_velocity_mps;
-    else if (i < kIdxDissipated) atol[k] = sp.atol_belt;
-    else atol[k] = 1e3;  // bookkeeping integrals take no part in step-size control
+    if (i < kIdxQd)
+      atol[k] = sp.atol_position_m;
+    else if (i < kIdxBelt)
+      atol[k] = sp.atol_velocity_mps;
+    else if (i < kIdxDissipated)
+      atol[k] = sp.atol_belt;
+    else
+      atol[k] = 1e3;  // bookkeeping integrals take no part in step-size control
   }
   check_flag(CVodeInit(cv.mem(), cvode_rhs, t0, cv.y()), "CVodeInit");
   check_flag(CVodeSVtolerances(cv.mem(), sp.rtol, cv.atol()), "CVodeSVtolerances");
@@ -470,6 +492,7 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
   auto rhs = [&](double t, const StateVector& yy, StateVector& out) {
     evaluate(model, setup, history, t, yy, ev, out);
     ++stats.rhs_evaluations;
+    if (const auto why = belt_solve_rejected(setup, ev, t)) throw SimulationError("RK4: " + *why);
     if (!out.allFinite())
       throw SimulationError(fmt::format("RK4: non-finite derivative at t = {:.6f} s", t));
   };
@@ -498,8 +521,8 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
 
 }  // namespace
 
-void integrate(const Model& model, const RunSetup& setup, History& history, double t0,
-               double t1, StateVector& y, double output_interval, const OutputFn& output,
+void integrate(const Model& model, const RunSetup& setup, History& history, double t0, double t1,
+               StateVector& y, double output_interval, const OutputFn& output,
                IntegrationStats& stats) {
   const auto touts = output ? output_times(t0, t1, output_interval) : std::vector<double>{};
   if (model.solver.method == SolverParams::Method::kRk4)
