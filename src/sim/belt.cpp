@@ -46,6 +46,11 @@ BeltGeometryInput geometry_input(const BeltParams& belt, const std::array<Vec2, 
   return in;
 }
 
+// Where a geometry solve starts: the last accepted step's element directions, if there is one.
+const std::array<Vec2, 4>* geometry_start(const BeltHistory& history) {
+  return history.has_node_dir ? &history.node_dir : nullptr;
+}
+
 Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
                           const BeltVector& u, const std::array<Vec2, 4>& side,
                           const std::array<Vec2, 4>* start = nullptr,
@@ -102,8 +107,7 @@ BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHi
   // Position stage: geometry, and its exact sensitivities to the node unknowns and to the motion
   // of the torso points.
   BeltGeometrySensitivity sens;
-  const Geometry geo = compute_geometry(
-      belt, p_VC, u, n_ref, history.has_node_dir ? &history.node_dir : nullptr, &sens);
+  const Geometry geo = compute_geometry(belt, p_VC, u, n_ref, geometry_start(history), &sens);
   const BeltGeometry& g = geo.nodes;
   Eigen::Matrix<double, 5, 4> dlen_du;
   for (int c = 0; c < 4; ++c) dlen_du.col(c) = kOffsetSign[c] * sens.dchord_doffset.col(c);
@@ -398,8 +402,7 @@ std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,
                                    const std::array<double, 3>& theta_C, const BeltVector& u) {
   const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
   // The same start as the step's solves, so that the history sees the geometry they saw.
-  const Geometry g =
-      compute_geometry(belt, p_VC, u, n_ref, history.has_node_dir ? &history.node_dir : nullptr);
+  const Geometry g = compute_geometry(belt, p_VC, u, n_ref, geometry_start(history));
   const std::array<double, 5> rest = rest_lengths(fit, u);
   std::array<double, 5> strain{};
   for (int j = 0; j < 5; ++j) strain[j] = g.len[j] / rest[j] - 1.0;

@@ -158,16 +158,21 @@ void sensitivities(const BeltGeometryInput& in, const BeltGeometry& g, const Lin
   }
 }
 
+// The directions each element would have with the base points as its neighbours: where both
+// solvers start without a nearby solution.
+void cold_start(const BeltGeometryInput& in, BeltGeometry& g) {
+  for (int k = 0; k < 4; ++k)
+    g.n[k] = node_rule(k, Vec2(1, 0), in.base[k], prev_of(in, in.base, k), next_of(in, in.base, k),
+                       in.side[k], false)
+                 .d;
+  place(in, g);
+}
+
 }  // namespace
 
 BeltGeometry belt_geometry_fixed_point(const BeltGeometryInput& in, int max_sweeps) {
   BeltGeometry g;
-  // Start: the directions each element would have with the base points as neighbours.
-  for (int k = 0; k < 4; ++k) {
-    const Vec2 P = k == 0 ? in.a1 : in.base[k - 1], N = k == 3 ? in.a3 : in.base[k + 1];
-    g.n[k] = node_rule(k, Vec2(1, 0), in.base[k], P, N, in.side[k], false).d;
-    g.node[k] = in.base[k] + in.offset[k] * g.n[k];
-  }
+  cold_start(in, g);
   for (int it = 0; it < max_sweeps; ++it) {
     double change = 0;
     for (int k = 0; k < 4; ++k) {
@@ -191,15 +196,12 @@ BeltGeometry belt_geometry_fixed_point(const BeltGeometryInput& in, int max_swee
 
 BeltGeometry solve_belt_geometry(const BeltGeometryInput& in, BeltGeometrySensitivity* sens) {
   BeltGeometry g;
-  for (int k = 0; k < 4; ++k) {
-    if (in.start) {
-      g.n[k] = (*in.start)[k].normalized();
-      continue;
-    }
-    const Vec2 P = k == 0 ? in.a1 : in.base[k - 1], N = k == 3 ? in.a3 : in.base[k + 1];
-    g.n[k] = node_rule(k, Vec2(1, 0), in.base[k], P, N, in.side[k], false).d;
+  if (in.start) {
+    for (int k = 0; k < 4; ++k) g.n[k] = (*in.start)[k].normalized();
+    place(in, g);
+  } else {
+    cold_start(in, g);
   }
-  place(in, g);
   bool ok = false;
   Linearization L;
   for (int it = 0; it < 30; ++it) {
@@ -227,11 +229,10 @@ BeltGeometry solve_belt_geometry(const BeltGeometryInput& in, BeltGeometrySensit
     }
     place(in, g);
   }
-  for (int k = 0; k < 4; ++k) {
-    const Vec2 lo = k == 0 ? in.a1 : g.node[k - 1], hi = k == 3 ? in.a3 : g.node[k + 1];
-    if ((lo - g.node[k]).norm() < kMinLength_m || (hi - g.node[k]).norm() < kMinLength_m)
+  for (int k = 0; k < 4; ++k)
+    if ((prev_of(in, g.node, k) - g.node[k]).norm() < kMinLength_m ||
+        (next_of(in, g.node, k) - g.node[k]).norm() < kMinLength_m)
       ok = false;
-  }
   if (!ok) {
     g = belt_geometry_fixed_point(in);
     if (sens) L = linearize(in, g, true);

@@ -177,7 +177,6 @@ void update_history(const Evaluation& ev, const StateVector& y, History& history
       history.contact_depth_max[c] =
           std::max(history.contact_depth_max[c], ev.contacts[c].geometry.depth_m);
   update_belt_history(ev.belt.strain, y.segment<kBeltUnknowns>(kIdxBelt), history.belt);
-  if (ev.belt.n_node[0].squaredNorm() > 0) remember_belt_solution(ev.belt, history.belt);
 }
 
 void update_history(const Model& model, const RunSetup& setup, const StateVector& y,

@@ -466,7 +466,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       layout.unpack(N_VGetArrayPointer(cv.y()), ym);
       update_history(model, setup, ym, history);
       // The belt's last evaluation in the step (the corrector's final iterate) gives the glide
-      // modes where the next step's mode iterations start.
+      // modes and element directions where the next step's belt solves start.
       if (setup.belt_active) remember_belt_solution(data.ev.belt, history.belt);
       emit_until(t);
     }
@@ -509,6 +509,7 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
     if (i == n) break;
     rhs(t, y, k1);
     update_history(ev, y, history);
+    if (setup.belt_active) remember_belt_solution(ev.belt, history.belt);
     stats.record(ev);
     if (!ev.belt.converged) ++stats.belt_unconverged;
     rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
