@@ -13,6 +13,7 @@
 #include "sim/criteria/criteria_command.hpp"
 #include "sim/error.hpp"
 #include "sim/json_io.hpp"
+#include "sim/memory.hpp"
 #include "sim/output.hpp"
 #include "sim/simulate.hpp"
 
@@ -110,6 +111,7 @@ int cmd_report(const fs::path& dir, const std::vector<std::string>& extra) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  psos::retain_freed_memory();
   CLI::App app{"PSOS: Program for the Simulation and Optimization of Safety Belts"};
   app.set_version_flag("--version", std::string("psos ") + PSOS_VERSION);
   app.require_subcommand(1);

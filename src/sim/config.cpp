@@ -502,7 +502,7 @@ void read_solver(Node n, Model& m) {
   s.rtol = n.number_or("rtol", 1e-6, Range{1e-12, 1e-2, false});
   s.atol_position_m = n.number_or("atol_position_m", 1e-7, kPositive);
   s.atol_velocity_mps = n.number_or("atol_velocity_mps", 1e-5, kPositive);
-  s.atol_belt = n.number_or("atol_belt", 1e-8, kPositive);
+  s.atol_belt = n.number_or("atol_belt", 1e-6, kPositive);
   s.step_s = n.number_or("step_s", 1e-5, Range{1e-8, 1e-2, false});
   s.max_step_s = n.number_or("max_step_s", 5e-4, Range{1e-7, 0.1, false});
   s.end_time_s = n.number_or("end_time_s", 0.2, Range{1e-4, 10, false});

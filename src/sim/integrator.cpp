@@ -498,16 +498,16 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
   };
   for (long i = 0; i <= n; ++i) {
     const double t = t0 + i * h;
+    // One evaluation at the step point serves its outputs and the step's first stage.
+    rhs(t, y, k1);
     // Outputs at the step points nearest to the requested times (exact when the output
     // interval is a multiple of the step).
     while (next_out < touts.size() && touts[next_out] <= t + 0.5 * h) {
-      rhs(t, y, k1);
       stats.record(ev);
       if (output) output(touts[next_out], y, ev);
       ++next_out;
     }
     if (i == n) break;
-    rhs(t, y, k1);
     update_history(ev, y, history);
     if (setup.belt_active) remember_belt_solution(ev.belt, history.belt);
     stats.record(ev);

@@ -144,7 +144,7 @@ struct SolverParams {
   double rtol = 1e-6;
   double atol_position_m = 1e-7;
   double atol_velocity_mps = 1e-5;
-  double atol_belt = 1e-8;
+  double atol_belt = 1e-6;
   double step_s = 1e-5;          // RK4
   double max_step_s = 5e-4;      // CVODE
   double end_time_s = 0.2;

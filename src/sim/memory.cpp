@@ -1,0 +1,22 @@
+#include "sim/memory.hpp"
+
+#include <cstdlib>  // defines __GLIBC__ on glibc systems
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace psos {
+
+bool retain_freed_memory() {
+#if defined(__GLIBC__)
+  // Grow the heap in steps of 16 MiB more than asked and keep that much free at its top when
+  // trimming. Only the pages a simulation touches become resident. (Raising M_TRIM_THRESHOLD
+  // instead also fixes glibc's mmap threshold at 128 KiB, and was slower.)
+  return mallopt(M_TOP_PAD, 16 << 20) == 1;
+#else
+  return false;
+#endif
+}
+
+}  // namespace psos
