@@ -433,5 +433,42 @@ TEST(EllipseContact, DegenerateInputsFailCheckWithValues) {
             std::string::npos);
 }
 
+// The quick separation test (centre farther than the larger semi-axis) must not drop a contact
+// whose depth is a hair above zero: a slender ellipse standing on its tip over an inclined
+// segment, at tip depths of +-1e-9 m, and random poses near the separation distance, checked
+// against the support function computed independently (depth = h - distance, 1e-15 m).
+TEST(EllipseContact, TipContactAtTheSeparationDistanceIsKept) {
+  const double a = 0.12, b = 0.03, slope = 0.4;
+  const Vector2d t = dir(slope), n(-t.y(), t.x());
+  const LineSegment line{{-t * 1.0}, {t * 1.0}, +1};
+  for (const double depth : {1e-9, -1e-9}) {
+    // Major axis along the normal: the tip touches the line at depth `depth`.
+    const Ellipse e{n * (a - depth), slope + kPi / 2, a, b};
+    const ContactGeometry c = ellipse_segment_contact(e, line);
+    if (depth > 0) {
+      EXPECT_EQ(c.kind, ContactKind::kFace);
+      EXPECT_NEAR(c.depth_m, depth, 1e-15);
+    } else {
+      EXPECT_EQ(c.kind, ContactKind::kNone);
+    }
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), along(-0.5, 0.5), dist(0.02, 0.14);
+  int contacts = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Ellipse e{t * along(rng) + n * dist(rng), angle(rng), a, b};
+    const double expected = support(e, -n).h - (e.center - line.p1).dot(n);
+    const ContactGeometry c = ellipse_segment_contact(e, line);
+    if (expected > 0) {
+      ++contacts;
+      EXPECT_EQ(c.kind, ContactKind::kFace) << i;
+      EXPECT_NEAR(c.depth_m, expected, 1e-15) << i;
+    } else {
+      EXPECT_EQ(c.kind, ContactKind::kNone) << i;
+    }
+  }
+  EXPECT_GT(contacts, 200);  // both outcomes are sampled
+}
+
 }  // namespace
 }  // namespace psos

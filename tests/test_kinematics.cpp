@@ -71,5 +71,40 @@ TEST(Kinematics, VelocityProductTermsMatchLagrangianDerivative) {
   EXPECT_LE((C - C_ref).cwiseAbs().maxCoeff(), 1e-6 * (1 + C_ref.cwiseAbs().maxCoeff()));
 }
 
+// The fixed-size L D L^T factor solves M x = b as a pivoted LU does, to round-off, in sampled
+// postures (independent algorithm: Eigen's PartialPivLU).
+TEST(Kinematics, MassFactorSolvesLikePivotedLu) {
+  const Model model = test::load_config("standard_case.json");
+  std::mt19937 rng(13);
+  const VecN q0 = initial_coordinates(model);
+  for (int sample = 0; sample < 50; ++sample) {
+    Kinematics kin;
+    forward_kinematics(model, random_q(rng, q0, 1.5), VecN::Zero(), kin);
+    const MatN M = mass_matrix_crba(model, kin);
+    const VecN b = random_q(rng, VecN::Zero(), 100.0);
+    MassFactor f;
+    ASSERT_TRUE(f.compute(M)) << sample;
+    const VecN x = f.solve(b);
+    const VecN x_lu = M.partialPivLu().solve(b);
+    EXPECT_LE((x - x_lu).norm(), 1e-10 * x_lu.norm()) << sample;
+    EXPECT_LE((M * x - b).norm(), 1e-12 * M.norm() * x.norm()) << sample;
+  }
+}
+
+// A matrix that is not positive definite (one negative eigenvalue, or a zero pivot) is refused.
+TEST(Kinematics, MassFactorRefusesAMatrixThatIsNotPositiveDefinite) {
+  MatN A = MatN::Identity();
+  A(3, 3) = -1e-3;
+  MassFactor f;
+  EXPECT_FALSE(f.compute(A));
+  EXPECT_FALSE(f.ok());
+  // Symmetric with positive diagonal but indefinite: [[1, 2], [2, 1]] in the top corner.
+  MatN B = MatN::Identity();
+  B(0, 1) = B(1, 0) = 2.0;
+  EXPECT_FALSE(f.compute(B));
+  EXPECT_TRUE(f.compute(MatN::Identity() * 2.0));
+  EXPECT_EQ(f.solve(VecN::Constant(4.0)), VecN::Constant(2.0));
+}
+
 }  // namespace
 }  // namespace psos

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "sim/belt_geometry.hpp"
@@ -63,6 +64,12 @@ Geometry compute_geometry(const BeltParams& belt, const std::array<Vec2, 3>& p_V
   return g;
 }
 
+// Bit-for-bit equality (a cache key: -0.0 and 0.0 differ, NaN equals itself).
+template <typename T, std::size_t N>
+bool same_bits(const std::array<T, N>& a, const std::array<T, N>& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(T) * N) == 0;
+}
+
 // Indices of the node unknowns that move nodes: dc1, dc2, da2, dc3 (in node order).
 constexpr std::array<int, 4> kNodeUnknown = {kDc1, kDc2, kDa2, kDc3};
 
@@ -101,13 +108,38 @@ BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
 
 BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHistory& history,
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
-                        const std::array<double, 3>& theta_C, const BeltVector& u) {
+                        const std::array<double, 3>& theta_C, const BeltVector& u,
+                        BeltGeometryCache* cache) {
   BeltSolution sol;
-  const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
   // Position stage: geometry, and its exact sensitivities to the node unknowns and to the motion
-  // of the torso points.
-  BeltGeometrySensitivity sens;
-  const Geometry geo = compute_geometry(belt, p_VC, u, n_ref, geometry_start(history), &sens);
+  // of the torso points; from the cache if it was computed from the same inputs.
+  BeltGeometryCache local;
+  BeltGeometryCache& stage = cache ? *cache : local;
+  const std::array<double, 6> u_geometry = {u[kDa1], u[kDa2], u[kDa3], u[kDc1], u[kDc2], u[kDc3]};
+  const bool reuse = stage.valid && stage.belt == &belt && stage.fit == &fit &&
+                     same_bits(stage.p_VC, p_VC) && same_bits(stage.theta_C, theta_C) &&
+                     same_bits(stage.u_geometry, u_geometry) &&
+                     stage.has_start == history.has_node_dir &&
+                     (!history.has_node_dir || same_bits(stage.start, history.node_dir));
+  if (!reuse) {
+    stage.valid = false;
+    const std::array<Vec2, 4> n_ref = reference_directions(fit, theta_C);
+    stage.sens = BeltGeometrySensitivity{};
+    const Geometry computed =
+        compute_geometry(belt, p_VC, u, n_ref, geometry_start(history), &stage.sens);
+    stage.nodes = computed.nodes;
+    stage.len = computed.len;
+    stage.belt = &belt;
+    stage.fit = &fit;
+    stage.p_VC = p_VC;
+    stage.theta_C = theta_C;
+    stage.u_geometry = u_geometry;
+    stage.has_start = history.has_node_dir;
+    stage.start = history.node_dir;
+    stage.valid = true;
+  }
+  const Geometry geo{stage.nodes, stage.len};
+  const BeltGeometrySensitivity& sens = stage.sens;
   const BeltGeometry& g = geo.nodes;
   Eigen::Matrix<double, 5, 4> dlen_du;
   for (int c = 0; c < 4; ++c) dlen_du.col(c) = kOffsetSign[c] * sens.dchord_doffset.col(c);

@@ -12,6 +12,7 @@
 
 #include <array>
 
+#include "sim/belt_geometry.hpp"
 #include "sim/kinematics.hpp"
 #include "sim/model.hpp"
 
@@ -70,11 +71,33 @@ struct BeltSolution {
 BeltFit fit_belt(const BeltParams& belt, const std::array<Vec2, 3>& p_VC,
                  const std::array<double, 3>& theta_C);
 
+/// The position stage of the last belt solve (node geometry and its sensitivities) with what it
+/// was computed from. A solve whose inputs to the geometry are bit for bit the same reuses it
+/// instead of solving the geometry again: the integrator's difference-quotient Jacobian columns
+/// of q' and of the gliding distances. Reuse never changes a result.
+struct BeltGeometryCache {
+  bool valid = false;
+  // What the geometry depends on.
+  const BeltParams* belt = nullptr;
+  const BeltFit* fit = nullptr;
+  std::array<Vec2, 3> p_VC{};
+  std::array<double, 3> theta_C{};
+  std::array<double, 6> u_geometry{};  // da1, da2, da3, dc1, dc2, dc3
+  bool has_start = false;
+  std::array<Vec2, 4> start{};
+  // What it gave.
+  BeltGeometry nodes;
+  std::array<double, 5> len{};
+  BeltGeometrySensitivity sens;
+};
+
 /// Solves equations (1) for u' given the torso points C1..C3 (positions and velocities), the
-/// belt state u and the history.
+/// belt state u and the history. With a cache, the geometry of the last solve is reused when its
+/// inputs are unchanged, and the cache holds this solve's geometry afterwards.
 BeltSolution solve_belt(const BeltParams& belt, const BeltFit& fit, const BeltHistory& history,
                         const std::array<Vec2, 3>& p_VC, const std::array<Vec2, 3>& v_VC,
-                        const std::array<double, 3>& theta_C, const BeltVector& u);
+                        const std::array<double, 3>& theta_C, const BeltVector& u,
+                        BeltGeometryCache* cache = nullptr);
 
 /// Strains of b1..b5 for the state u (geometry only, no solve).
 std::array<double, 5> belt_strains(const BeltParams& belt, const BeltFit& fit,

@@ -47,10 +47,16 @@ ContactGeometry contact_geometry(const Model& model, const ContactPair& pair,
 
 ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
                                const Kinematics& kin, double depth_max) {
+  return evaluate_contact(model, pair, kin, depth_max, contact_geometry(model, pair, kin));
+}
+
+ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
+                               const Kinematics& kin, double depth_max,
+                               const ContactGeometry& geometry) {
   ContactResult out;
   const EllipseParams& ep = model.ellipses[pair.ellipse];
   const SurfaceParams& sp = model.surfaces[pair.surface];
-  out.geometry = contact_geometry(model, pair, kin);
+  out.geometry = geometry;
   if (out.geometry.kind == ContactKind::kNone || out.geometry.depth_m <= 0) return out;
   out.active = true;
   // Relative velocity of the ellipse's material point against the surface at the contact point.

@@ -39,6 +39,10 @@ ContactGeometry contact_geometry(const Model& model, const ContactPair& pair,
 /// Evaluates one contact pair; the reaction on the surface's segment (if any) is -F_V.
 ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
                                const Kinematics& kin, double depth_max);
+/// The same with the pair's geometry for these kinematics already computed (contact_geometry).
+ContactResult evaluate_contact(const Model& model, const ContactPair& pair,
+                               const Kinematics& kin, double depth_max,
+                               const ContactGeometry& geometry);
 
 /// Elastic energy stored in a contact at depth d on the loading curve (energy tests).
 double contact_elastic_energy(const ContactLaw& law, double depth);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
 #include <string>
 
 #include "sim/error.hpp"
@@ -76,8 +77,26 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   const VecN qd = y.segment<kNumDof>(kIdxQd);
   ev.t = t;
 
-  // Position and velocity stage: kinematics of the tree and the prescribed vehicle motion.
-  forward_kinematics(model, q, qd, ev.kin);
+  // Position stage: kinematics of the tree, contact geometry and the mass matrix, unless the
+  // last evaluation with `ev` had the same q (then ev.kin still holds its positions).
+  PositionStage& stage = ev.position_stage;
+  const bool reuse = ev.reuse_stages && stage.valid && stage.model == &model &&
+                     std::memcmp(stage.q.data(), q.data(), sizeof(double) * kNumDof) == 0;
+  if (!reuse) {
+    stage.valid = false;
+    kinematic_positions(model, q, ev.kin);
+    stage.contact_geometry.resize(model.contacts.size());
+    if (model.contacts_enabled)
+      for (std::size_t c = 0; c < model.contacts.size(); ++c)
+        stage.contact_geometry[c] = contact_geometry(model, model.contacts[c], ev.kin);
+    stage.M = mass_matrix_crba(model, ev.kin);
+    stage.mass_factor.compute(stage.M);
+    stage.model = &model;
+    stage.q = q;
+    stage.valid = true;
+  }
+  // Velocity stage: the tree's velocities and the prescribed vehicle motion.
+  kinematic_velocities(model, qd, ev.kin);
   const Kinematics& kin = ev.kin;
   ev.a_V = setup.pulse_active ? Vec2(model.pulse.ax_mps2(t),
                                      model.pulse.az_mps2.empty() ? 0.0 : model.pulse.az_mps2(t))
@@ -110,7 +129,8 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
     for (std::size_t c = 0; c < model.contacts.size(); ++c) {
       const ContactPair& pair = model.contacts[c];
       ContactResult& cr = ev.contacts[c];
-      cr = evaluate_contact(model, pair, kin, history.contact_depth_max[c]);
+      cr = evaluate_contact(model, pair, kin, history.contact_depth_max[c],
+                            stage.contact_geometry[c]);
       if (!cr.active) continue;
       if (setup.contact_ramp_s > 0 && t < setup.contact_ramp_s) {
         const double ramp = std::max(0.0, t / setup.contact_ramp_s);
@@ -137,7 +157,8 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   if (setup.belt_active) {
     const BeltBodyPoints c = belt_body_points(model, kin);
     ev.p_VC = c.p_VC;
-    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, c.p_VC, c.v_VC, c.theta_C, u);
+    ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, c.p_VC, c.v_VC, c.theta_C, u,
+                         ev.reuse_stages ? &ev.belt_geometry : nullptr);
     for (int i = 0; i < 3; ++i) {
       ev.F_VC[i] = -ev.belt.F_c[i] * ev.belt.n_c[i];
       add_point_force(kin, model.belt.c_segment[i], ev.p_VC[i], ev.F_VC[i], Q);
@@ -149,18 +170,16 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
     ev.belt.u_dot = -u / 1e-3;
   }
 
-  // Acceleration stage: M q'' = Q - C by Cholesky.
-  const MatN M = mass_matrix_crba(model, kin);
+  // Acceleration stage: M q'' = Q - C by Cholesky (M factored in the position stage).
   const VecN C = velocity_product_terms(model, kin);
   if (setup.mass_damping_per_s > 0) {
-    const VecN damping = setup.mass_damping_per_s * (M * qd);
+    const VecN damping = setup.mass_damping_per_s * (stage.M * qd);
     Q -= damping;
     ev.dissipation_W += damping.dot(qd);
   }
-  Eigen::LLT<MatN> llt(M);
-  if (llt.info() != Eigen::Success)
+  if (!stage.mass_factor.ok())
     throw SimulationError(fmt::format("t = {:.6f} s: mass matrix not positive definite", t));
-  ev.qdd = llt.solve(Q - C);
+  ev.qdd = stage.mass_factor.solve(Q - C);
   ev.a_Vcm_rel = com_accelerations(model, kin, ev.qdd);
 
   ydot.segment<kNumDof>(kIdxQ) = qd;
@@ -182,7 +201,7 @@ void update_history(const Evaluation& ev, const StateVector& y, History& history
 void update_history(const Model& model, const RunSetup& setup, const StateVector& y,
                     History& history) {
   Kinematics kin;
-  forward_kinematics(model, y.segment<kNumDof>(kIdxQ), VecN::Zero(), kin);
+  kinematic_positions(model, y.segment<kNumDof>(kIdxQ), kin);
   if (model.contacts_enabled)
     for (std::size_t c = 0; c < model.contacts.size(); ++c) {
       const ContactPair& pair = model.contacts[c];

@@ -45,6 +45,19 @@ struct RunSetup {
   double mass_damping_per_s = 0;
 };
 
+/// What an evaluation computed from the coordinates q alone (besides the positions in
+/// Evaluation::kin): kept so that the next evaluation at bit-identical q, as in the velocity and
+/// belt columns of the integrator's difference-quotient Jacobian, skips it. Never changes a
+/// result.
+struct PositionStage {
+  bool valid = false;
+  const Model* model = nullptr;
+  VecN q = VecN::Zero();
+  std::vector<ContactGeometry> contact_geometry;
+  MatN M = MatN::Zero();
+  MassFactor mass_factor;
+};
+
 /// Everything one right-hand-side evaluation computes; kept for outputs.
 struct Evaluation {
   double t = 0;
@@ -58,6 +71,12 @@ struct Evaluation {
   std::array<Vec2, 3> p_VC{}, F_VC{};  // belt body points and the force on the body there
   Vec2 F_external{0, 0};               // belt + vehicle contacts on the occupant
   double dissipation_W = 0;
+  /// Set by an integrator (whose model and run setup stay fixed while it uses this Evaluation):
+  /// the next evaluation with it reuses the position stage and the belt geometry where their
+  /// inputs are bit for bit unchanged.
+  bool reuse_stages = false;
+  PositionStage position_stage;
+  BeltGeometryCache belt_geometry;
 };
 
 /// The torso points C1..C3 of the belt's body elements: positions, velocities and the angles of

@@ -19,7 +19,7 @@ constexpr double kMinSegmentLength_m = 1e-9;
 constexpr int kMaxBisection =
     std::numeric_limits<double>::digits - std::numeric_limits<double>::min_exponent;
 
-void check_semi_axes(double a, double b) {
+inline void check_semi_axes(double a, double b) {
   PSOS_CHECK(std::isfinite(a) && std::isfinite(b) && a > 0 && b > 0,
              "ellipse semi-axes must be finite and positive, got a = {} m, b = {} m", a, b);
 }
@@ -139,6 +139,17 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, double cos_angle
   const double b = ellipse.semi_w_m;
   check_semi_axes(a, b);
   const Eigen::Vector2d d = segment.p2 - segment.p1;
+  // Most pairs are apart: a centre farther on the free side than the larger semi-axis (which
+  // bounds the support function h below) means no contact, decided without a square root or a
+  // division. The margin keeps every pair that the exact test below could find in contact.
+  {
+    const Eigen::Vector2d rc = ellipse.center - segment.p1;
+    const double side_dist = segment.normal_side * (d.x() * rc.y() - d.y() * rc.x());
+    const double r = std::max(a, b) * (1 + 1e-9);
+    if (side_dist > 0 && side_dist * side_dist > r * r * d.squaredNorm() &&
+        (segment.normal_side == 1 || segment.normal_side == -1))
+      return {};
+  }
   const double length = d.norm();
   PSOS_CHECK(length > kMinSegmentLength_m,
              "line segment ({}, {}) -> ({}, {}) has length {} m, needs > {} m", segment.p1.x(),

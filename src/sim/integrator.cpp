@@ -389,6 +389,8 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
                     .newton = cv.newton(),
                     .cvode_mem = cv.mem(),
                     .y_full = y};
+  // The Jacobian's columns of q' and u share the position stage of its base point.
+  data.ev.reuse_stages = true;
   layout.pack(y, N_VGetArrayPointer(cv.y()));
   // Absolute tolerances per state group.
   double* atol = N_VGetArrayPointer(cv.atol());

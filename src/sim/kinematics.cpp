@@ -9,29 +9,44 @@ bool is_ancestor_or_self(int a, int s) {
 }
 
 void forward_kinematics(const Model& model, const VecN& q, const VecN& qd, Kinematics& kin) {
+  kinematic_positions(model, q, kin);
+  kinematic_velocities(model, qd, kin);
+}
+
+void kinematic_positions(const Model& model, const VecN& q, Kinematics& kin) {
   // Segments are numbered so that every parent precedes its children.
   for (int s = 0; s < kNumSegments; ++s) {
     const SegmentParams& seg = model.segments[s];
     if (s == kPelvis) {
       kin.p_Vo[s] = {q[0], q[1]};
-      kin.v_Vo[s] = {qd[0], qd[1]};
       kin.theta[s] = q[2];
-      kin.omega[s] = qd[2];
     } else {
       const int p = kParent[s];
-      const Vec2 r = rotate(kin.cos_theta[p], kin.sin_theta[p], seg.joint_m);
-      kin.p_Vo[s] = kin.p_Vo[p] + r;
-      kin.v_Vo[s] = kin.v_Vo[p] + kin.omega[p] * perp(r);
+      kin.p_Vo[s] = kin.p_Vo[p] + rotate(kin.cos_theta[p], kin.sin_theta[p], seg.joint_m);
       kin.theta[s] = kin.theta[p] + q[rotation_dof(s)];
-      kin.omega[s] = kin.omega[p] + qd[rotation_dof(s)];
     }
     // One cos/sin per segment, reused for its children's joints and for every point on it.
     // (A local angle lets the compiler fuse the two calls into one sincos.)
     const double th = kin.theta[s];
     kin.cos_theta[s] = std::cos(th);
     kin.sin_theta[s] = std::sin(th);
+    kin.p_Vcm[s] = kin.p_Vo[s] + rotate(kin.cos_theta[s], kin.sin_theta[s], seg.com_m);
+  }
+}
+
+void kinematic_velocities(const Model& model, const VecN& qd, Kinematics& kin) {
+  for (int s = 0; s < kNumSegments; ++s) {
+    const SegmentParams& seg = model.segments[s];
+    if (s == kPelvis) {
+      kin.v_Vo[s] = {qd[0], qd[1]};
+      kin.omega[s] = qd[2];
+    } else {
+      const int p = kParent[s];
+      const Vec2 r = rotate(kin.cos_theta[p], kin.sin_theta[p], seg.joint_m);
+      kin.v_Vo[s] = kin.v_Vo[p] + kin.omega[p] * perp(r);
+      kin.omega[s] = kin.omega[p] + qd[rotation_dof(s)];
+    }
     const Vec2 c = rotate(kin.cos_theta[s], kin.sin_theta[s], seg.com_m);
-    kin.p_Vcm[s] = kin.p_Vo[s] + c;
     kin.v_Vcm[s] = kin.v_Vo[s] + kin.omega[s] * perp(c);
   }
 }
@@ -45,6 +60,44 @@ void add_point_force(const Kinematics& kin, int s, const Vec2& p_V, const Vec2& 
 
 void add_torque(int s, double torque, VecN& Q) {
   for (int k = s; k >= 0; k = kParent[k]) Q[rotation_dof(k)] += torque;
+}
+
+bool MassFactor::compute(const MatN& M) {
+  ok_ = false;
+  // Row by row: w_k = L_jk d_k, d_j = M_jj - sum L_jk w_k, L_ij = (M_ij - sum L_ik w_k) / d_j.
+  double d[kNumDof];
+  for (int j = 0; j < kNumDof; ++j) {
+    double w[kNumDof];
+    double dj = M(j, j);
+    for (int k = 0; k < j; ++k) {
+      w[k] = L_[j][k] * d[k];
+      dj -= L_[j][k] * w[k];
+    }
+    if (!(dj > 0)) return false;
+    d[j] = dj;
+    inv_d_[j] = 1.0 / dj;
+    for (int i = j + 1; i < kNumDof; ++i) {
+      double s = M(i, j);
+      for (int k = 0; k < j; ++k) s -= L_[i][k] * w[k];
+      L_[i][j] = s * inv_d_[j];
+    }
+  }
+  ok_ = true;
+  return true;
+}
+
+VecN MassFactor::solve(const VecN& b) const {
+  // L y = b (rows of L), z = D^-1 y, then L^T x = z (again by rows of L, as column updates).
+  double x[kNumDof];
+  for (int i = 0; i < kNumDof; ++i) {
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= L_[i][k] * x[k];
+    x[i] = s;
+  }
+  for (int i = 0; i < kNumDof; ++i) x[i] *= inv_d_[i];
+  for (int i = kNumDof - 1; i > 0; --i)
+    for (int k = 0; k < i; ++k) x[k] -= L_[i][k] * x[i];
+  return Eigen::Map<const VecN>(x);
 }
 
 MatN mass_matrix_crba(const Model& model, const Kinematics& kin) {

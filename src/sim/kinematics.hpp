@@ -52,11 +52,32 @@ struct Kinematics {
 
 /// Forward kinematics: positions (always), velocities, and cos/sin of the segment angles.
 void forward_kinematics(const Model& model, const VecN& q, const VecN& qd, Kinematics& kin);
+/// Its two passes: positions, angles and their cos/sin from q; then the velocities from q',
+/// which use the positions already in `kin`.
+void kinematic_positions(const Model& model, const VecN& q, Kinematics& kin);
+void kinematic_velocities(const Model& model, const VecN& qd, Kinematics& kin);
 
 /// Adds J_p^T F to Q for a force F applied at point p_V of segment s.
 void add_point_force(const Kinematics& kin, int s, const Vec2& p_V, const Vec2& F, VecN& Q);
 /// Adds the generalised force of a pure torque acting on segment s.
 void add_torque(int s, double torque, VecN& Q);
+
+/// Factor L D L^T of the mass matrix (unit lower L, diagonal D) at fixed size. Without square
+/// roots and with compile-time loop bounds it costs a third of Eigen's LLT on run-time blocks,
+/// which took a sixth of a right-hand side.
+class MassFactor {
+ public:
+  /// Factors a symmetric matrix (its lower triangle is read); false unless positive definite.
+  bool compute(const MatN& M);
+  bool ok() const { return ok_; }
+  /// x = M^-1 b for the last factored M.
+  VecN solve(const VecN& b) const;
+
+ private:
+  double L_[kNumDof][kNumDof] = {};  // row-major, strictly lower part used
+  double inv_d_[kNumDof] = {};
+  bool ok_ = false;
+};
 
 /// Mass matrix by a composite rigid-body pass (planar CRBA).
 MatN mass_matrix_crba(const Model& model, const Kinematics& kin);
