@@ -8,6 +8,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "sim/error.hpp"
 #include "sim/simulate.hpp"
@@ -78,6 +79,40 @@ TEST(Integrator, CvodeFailureNamesTheWorstStateComponents) {
   EXPECT_EQ(worst.find('?'), std::string::npos) << worst;
   for (const char* belt : {"da1", "dc1", "db12"})
     EXPECT_EQ(worst.find(belt), std::string::npos) << worst;
+}
+
+// The viscous belt at 5 m/s: in the rebound every belt force falls to zero while the webbing's
+// viscous part relaxes, and the belt rates switch between glide modes and clipped branches.
+// CVODE's run must follow the belt equations there as the RK4 run at 20 us does: the largest
+// webbing strain and gliding distances of the whole run agree within 1 % and 1 mm, and the belt
+// dissipates energy (>= 0) instead of creating it. Before CVODE steps were checked against the
+// equations (integrator.cpp, belt_rates_disagree), this run reported a b1 strain of 65 % at
+// zero force, webbing gliding through all four points at 200 m/s, and -5 kJ of belt energy.
+TEST(Integrator, ViscousBeltReboundFollowsTheBeltEquations) {
+  const std::vector<std::string> sets = {"/pulse/delta_v_mps=5"};
+  std::vector<std::string> rk4_sets = sets;
+  rk4_sets.push_back("/solver/method=\"rk4\"");
+  rk4_sets.push_back("/solver/step_s=2e-5");
+  const SimulationResult a = simulate(test::load_config("viscous_belt.json", sets));
+  const SimulationResult b = simulate(test::load_config("viscous_belt.json", rk4_sets));
+  auto max_abs = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  const double strain_a = max_abs(a.series.at("strain_b1"));
+  const double strain_b = max_abs(b.series.at("strain_b1"));
+  std::printf("largest b1 strain: CVODE %.4f, RK4 %.4f; belt restarts %ld\n", strain_a, strain_b,
+              a.diagnostics.belt_restarts);
+  EXPECT_NEAR(strain_a, strain_b, 0.01 * strain_b);
+  for (const char* glide : {"glide_b12_m", "glide_b23_m", "glide_b34_m", "glide_b45_m"}) {
+    const double ga = max_abs(a.series.at(glide)), gb = max_abs(b.series.at(glide));
+    EXPECT_NEAR(ga, gb, 1e-3) << glide;
+  }
+  EXPECT_GE(a.metrics.at("belt_energy_dissipated_J"), 0.0);
+  EXPECT_NEAR(a.metrics.at("shoulder_belt_strain_peak_pct"),
+              a.metrics.at("shoulder_belt_elongation_peak_pct"),
+              0.01 * a.metrics.at("shoulder_belt_elongation_peak_pct"));
 }
 
 }  // namespace

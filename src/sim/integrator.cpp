@@ -172,6 +172,34 @@ std::optional<std::string> belt_solve_rejected(const RunSetup& setup, const Eval
                      ev.belt.residual_max_N, kBeltResidualLimit_N);
 }
 
+// Restarts (see integrate_cvode) in a row from the same step. A mismatch that a fresh Jacobian
+// at a thousandth of the step does not remove is not the corrector's: the belt rates switch
+// within the step (a glide point chattering between stick and slip, whose mean rate CVODE
+// integrates), and the step is kept.
+constexpr int kMaxRestartsPerStep = 3;
+
+// Whether the belt rates of an accepted CVODE step are not a solution. dky holds CVODE's
+// derivative at the step's end (the packed state starts with q, q', u); ev is the corrector's
+// last evaluation, within the last correction of the end point. A converged corrector makes
+// them agree to that correction. After a change of glide modes or clipped laws, a Jacobian
+// from before can make the corrector's updates of the belt unknowns tiny while its residual is
+// not: the step then follows CVODE's extrapolating polynomial instead of the equations, and
+// from step to step the drift grows. Seen in rebounds, where all belt forces fall to zero:
+// webbing circulating through the four gliding points at up to 200 m/s while the right-hand
+// side gave zero, with b1 strains of 65 % (viscous belt, 5 m/s) or 655 % (standard belt, 80 %
+// occupant) at zero force. The allowance, 2 m/s plus half the rate, lies above what glide
+// points chattering between stick and slip give (CVODE integrating their mean rate, up to
+// about 2.7 m/s from the last iterate's in the 80 % occupant's rebound) and catches the drift
+// in its first steps.
+constexpr double kBeltRateMismatch_mps = 2.0;
+bool belt_rates_disagree(const double* dky, const Evaluation& ev) {
+  for (int k = 0; k < kBeltUnknowns; ++k) {
+    const double integrated = dky[kIdxBelt + k], rhs = ev.belt.u_dot[k];
+    if (std::abs(integrated - rhs) > kBeltRateMismatch_mps + 0.5 * std::abs(rhs)) return true;
+  }
+  return false;
+}
+
 // CVODE right-hand side: never throws. Returns 1 (recoverable) for a failed belt solve or a
 // non-finite derivative so that CVODE retries with a smaller step, -1 for anything else.
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -453,6 +481,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   }
   double t = t0;
   StateVector ym = y;  // the state at the end of the last accepted step
+  int restarts_here = 0;  // consecutive restarts from the same step (see below)
   for (double tstop : stops) {
     check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
     while (t < tstop) {
@@ -463,6 +492,31 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       if (++stats.steps > sp.max_steps)
         throw SimulationError(fmt::format("t = {:.6f} s: more than /solver/max_steps = {} steps",
                                           tret, sp.max_steps));
+      // A step whose belt rates disagree with the right-hand side (CVODE's derivative at the new
+      // point against the corrector's last evaluation) was taken with a stale Jacobian that
+      // hid the corrector's error (see belt_rates_disagree): it is undone, and CVODE restarts
+      // from the last good step with a new Jacobian.
+      if (setup.belt_active) {
+        CVodeGetDky(cv.mem(), tret, 1, dky.get());
+        if (restarts_here < kMaxRestartsPerStep &&
+            belt_rates_disagree(N_VGetArrayPointer(dky.get()), data.ev)) {
+          ++restarts_here;
+          ++stats.belt_restarts;
+          // The restart's first step is a tenth of the failed one (a hundredth at the second
+          // restart, ...): with gamma J small the corrector's updates are no longer suppressed.
+          sunrealtype h_failed = 0;
+          CVodeGetLastStep(cv.mem(), &h_failed);
+          add_counters(cv, stats);  // CVodeReInit zeroes them
+          layout.pack(ym, N_VGetArrayPointer(cv.y()));
+          check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
+          check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
+          check_flag(CVodeSetInitStep(cv.mem(), h_failed * std::pow(0.1, restarts_here)),
+                     "CVodeSetInitStep");
+          data.jacobian_valid = false;
+          continue;
+        }
+      }
+      restarts_here = 0;
       t = tret;
       // Accepted step: update the history from the state at its end, then the outputs.
       layout.unpack(N_VGetArrayPointer(cv.y()), ym);
@@ -475,6 +529,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
     if (tstop < t1) {
       add_counters(cv, stats);  // CVodeReInit zeroes them
       check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
+      check_flag(CVodeSetInitStep(cv.mem(), 0.0), "CVodeSetInitStep");  // CVODE's estimate
     }
   }
   emit_until(t1);

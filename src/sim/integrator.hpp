@@ -20,6 +20,7 @@ struct IntegrationStats {
   double belt_residual_max_N = 0;
   double belt_residual_max_time_s = 0;
   long belt_unconverged = 0;
+  long belt_restarts = 0;       // steps undone because their belt rates disagreed (CVODE)
 
   /// Records the belt residual of an evaluation at an accepted step or output time.
   void record(const Evaluation& ev) {

@@ -22,6 +22,7 @@ nlohmann::json summary_json(const SimulationResult& r, const nlohmann::json& res
                       {"convergence_failures", d.convergence_failures},
                       {"nonlinear_iterations", d.nonlinear_iterations},
                       {"linear_setups", d.linear_setups},
+                      {"belt_restarts", d.belt_restarts},
                       {"belt_unconverged_evaluations", d.belt_unconverged},
                       {"wall_time_s", d.wall_time_s},
                       {"joint_contact_energy_dissipated_J", d.energy_dissipated_J},

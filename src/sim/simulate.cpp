@@ -178,6 +178,7 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
   d.convergence_failures = stats.convergence_failures;
   d.nonlinear_iterations = stats.nonlinear_iterations;
   d.linear_setups = stats.linear_setups;
+  d.belt_restarts = stats.belt_restarts;
   d.energy_dissipated_J = y[kIdxDissipated] - y0[kIdxDissipated];
   d.impulse_Ns = {y[kIdxImpulse] - y0[kIdxImpulse], y[kIdxImpulse + 1] - y0[kIdxImpulse + 1]};
   {

@@ -30,6 +30,7 @@ struct Diagnostics {
   long convergence_failures = 0;
   long nonlinear_iterations = 0;  // CVODE's Newton iterations
   long linear_setups = 0;         // CVODE's factorisations of the Newton matrix
+  long belt_restarts = 0;         // CVODE steps undone because their belt rates disagreed
   long belt_unconverged = 0;
   double wall_time_s = 0;
   double energy_dissipated_J = 0;   // joints and contacts (bookkeeping state)
