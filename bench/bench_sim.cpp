@@ -78,10 +78,11 @@ void BM_UnbeltedCvode(benchmark::State& state) { run(state, load("unbelted.json"
 void BM_UnbeltedRk4_10us(benchmark::State& state) {
   run(state, load("unbelted.json", {"/solver/method=\"rk4\"", "/solver/step_s=1e-5"}));
 }
-// 200 ms standard case (belted). RK4 at matched accuracy: against a tight CVODE reference
-// (rtol 1e-7, every atol 100 times smaller) the peaks of F_b1, F_b4, head acceleration, HIC36,
-// chest deflection, head excursion and elongation are within 1.9e-4 with CVODE's defaults and
-// within 1.2e-4 with RK4 at 50 us (8.4e-5 at 20 us; 6e-2 on HIC36 at 100 us).
+// 200 ms standard case (belted). RK4 at matched accuracy: against RK4 at 5 us, the peaks of F_b1,
+// F_b4, head acceleration, HIC36, chest deflection, head and H-point excursion, chest 3 ms and
+// elongation are within 4.3e-4 with CVODE's defaults and within 1.8e-4 with RK4 at 50 us
+// (4.6e-5 at 20 us; 6.4e-2 on HIC36 at 100 us, the next step that divides the 0.1 ms output
+// interval). 50 us is the largest such step as accurate as CVODE.
 void BM_StandardCaseCvode(benchmark::State& state) { run(state, load("standard_case.json")); }
 void BM_StandardCaseRk4_50us(benchmark::State& state) {
   run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=5e-5"}));
