@@ -134,6 +134,12 @@ TEST(StandardCase, Rk4AndCvodeAgreeOnPeakBeltForces) {
     EXPECT_NEAR(b / a, 1.0, 1e-2) << c;
   }
   EXPECT_LT(rk4.diagnostics.belt_residual_max_N, 1e-6);
+  // The belt energy is an integral of the ODE: both integrators give it to their own accuracy
+  // (0.1 %; the trapezoidal rule on the 0.1 ms output samples it replaced differed by 3 %).
+  const double e_cvode = cvode.metrics.at("belt_energy_dissipated_J");
+  const double e_rk4 = rk4.metrics.at("belt_energy_dissipated_J");
+  std::printf("  belt energy: CVODE %.3f J, RK4 %.3f J\n", e_cvode, e_rk4);
+  EXPECT_NEAR(e_cvode, e_rk4, 1e-3 * e_rk4);
 }
 
 // ---------------------------------------------------------------------------------------------

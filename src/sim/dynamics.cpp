@@ -16,7 +16,7 @@ const char* state_name(int i) {
       "phi_elbow", "phi_hip", "phi_knee", "x'", "z'", "theta_pelvis'", "phi_lower_spine'",
       "phi_upper_spine'", "phi_neck'", "phi_shoulder'", "phi_elbow'", "phi_hip'", "phi_knee'",
       "da1", "da2", "da3", "dc1", "dc2", "dc3", "db12", "db23", "db34", "db45",
-      "dissipated_energy", "impulse_x", "impulse_z"};
+      "dissipated_energy", "impulse_x", "impulse_z", "belt_work"};
   return i >= 0 && i < kStateSize ? names[i] : "?";
 }
 
@@ -159,13 +159,18 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
     ev.p_VC = c.p_VC;
     ev.belt = solve_belt(model.belt, setup.belt_fit, history.belt, c.p_VC, c.v_VC, c.theta_C, u,
                          ev.reuse_stages ? &ev.belt_geometry : nullptr);
+    ev.belt_power_W = 0;
     for (int i = 0; i < 3; ++i) {
       ev.F_VC[i] = -ev.belt.F_c[i] * ev.belt.n_c[i];
       add_point_force(kin, model.belt.c_segment[i], ev.p_VC[i], ev.F_VC[i], Q);
       ev.F_external += ev.F_VC[i];
+      // Power into webbing and anchors: what the torso gives to the belt system at C_i minus
+      // what the body element c_i takes (docs/model.md, belt energy).
+      ev.belt_power_W -= ev.F_VC[i].dot(c.v_VC[i]) + ev.belt.F_c[i] * ev.belt.u_dot[kDc1 + i];
     }
   } else {
     ev.belt = BeltSolution{};
+    ev.belt_power_W = 0;
     // Without a belt the unknowns relax to zero (they carry no force).
     ev.belt.u_dot = -u / 1e-3;
   }
@@ -188,6 +193,7 @@ void evaluate(const Model& model, const RunSetup& setup, const History& history,
   ydot[kIdxDissipated] = ev.dissipation_W;
   ydot[kIdxImpulse] = ev.F_external.x();
   ydot[kIdxImpulse + 1] = ev.F_external.y();
+  ydot[kIdxBeltWork] = ev.belt_power_W;
 }
 
 void update_history(const Evaluation& ev, const StateVector& y, History& history) {

@@ -17,7 +17,8 @@ inline constexpr int kIdxQd = kNumDof;                   // q', 10
 inline constexpr int kIdxBelt = 2 * kNumDof;             // belt unknowns u, 10
 inline constexpr int kIdxDissipated = kIdxBelt + kBeltUnknowns;  // joint + contact dissipation, J
 inline constexpr int kIdxImpulse = kIdxDissipated + 1;   // impulse of belt + vehicle contacts, 2
-inline constexpr int kStateSize = kIdxImpulse + 2;
+inline constexpr int kIdxBeltWork = kIdxImpulse + 2;     // work of the body on webbing and anchors, J
+inline constexpr int kStateSize = kIdxBeltWork + 1;
 using StateVector = Eigen::Matrix<double, kStateSize, 1>;
 
 /// Names of the state components, for integrator failure messages.
@@ -71,6 +72,7 @@ struct Evaluation {
   std::array<Vec2, 3> p_VC{}, F_VC{};  // belt body points and the force on the body there
   Vec2 F_external{0, 0};               // belt + vehicle contacts on the occupant
   double dissipation_W = 0;
+  double belt_power_W = 0;             // into webbing and anchors (d/dt of the belt-work state)
   /// Set by an integrator (whose model and run setup stay fixed while it uses this Evaluation):
   /// the next evaluation with it reuses the position stage and the belt geometry where their
   /// inputs are bit for bit unchanged.

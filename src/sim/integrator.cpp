@@ -24,6 +24,13 @@ namespace psos {
 
 namespace {
 
+// CVODE's error and convergence norm is the weighted RMS norm over the 30 physical components
+// q, q', u, whichever of them CVODE integrates (the ones it leaves out have no error, and the
+// bookkeeping integrals, with their absolute tolerance of 1e3, none to speak of). The tolerances
+// thus mean the same with and without the belt unknowns, leaving them out changes no step, and
+// a bookkeeping integral more or less changes none either.
+constexpr int kNormComponents = kIdxDissipated;
+
 // Which components of the full state CVODE integrates, in order: q, q', the belt unknowns u
 // only when the belt is active, and the bookkeeping integrals last. Without the belt nothing
 // depends on u (its derivative -u / 1 ms only relaxes it to zero, and it starts at zero), so it
@@ -257,9 +264,10 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
   const sunindextype n = SUNDenseMatrix_Columns(J);
   const double uround = SUN_UNIT_ROUNDOFF, srur = std::sqrt(uround);
   const double fnorm = N_VWrmsNorm(fy, tmp2);
-  // (CVODE takes the length of its vector; that of the full state goes with the norm.)
+  // (CVODE takes the length of its vector; the norm's length goes with the norm.)
   const double min_inc =
-      fnorm != 0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(kStateSize) * fnorm : 1.0;
+      fnorm != 0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(kNormComponents) * fnorm
+                 : 1.0;
   double* yp = N_VGetArrayPointer(y);
   const double* ewt = N_VGetArrayPointer(tmp2);
   const double* f0 = N_VGetArrayPointer(fy);
@@ -304,11 +312,9 @@ void cvode_error_handler(int, const char*, const char*, char* msg, void* user_da
   d->last_error = msg ? msg : "";
 }
 
-// CVODE's error and convergence norm: the weighted RMS norm of the full state, whichever of its
-// components CVODE integrates (the ones it leaves out have no error). The tolerances thus mean
-// the same with and without the belt unknowns, and leaving them out changes no step.
+// CVODE's error and convergence norm (kNormComponents, above).
 sunrealtype full_state_wrms_norm(N_Vector x, N_Vector w) {
-  return std::sqrt(N_VWSqrSumLocal_Serial(x, w) / kStateSize);
+  return std::sqrt(N_VWSqrSumLocal_Serial(x, w) / kNormComponents);
 }
 
 // RAII owner of the SUNDIALS objects of one integration.

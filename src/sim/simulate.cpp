@@ -80,8 +80,6 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
   const std::size_t expected_rows =
       dt_out > 0 ? static_cast<std::size_t>(model.solver.end_time_s / dt_out) + 2 : 1;
   Recorder rec(res.series, expected_rows);
-  double belt_work_J = 0, last_power = 0, last_t = 0;
-  bool have_last = false;
 
   const OutputFn output = [&](double t, const StateVector& ys, const Evaluation& ev) {
     const Kinematics& kin = ev.kin;
@@ -130,21 +128,7 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
                 model.surfaces[pair.surface].name);
       res.contact_force_peak_N[c] = std::max(res.contact_force_peak_N[c], fn);
     }
-    // Power into webbing and anchors: what the body gives to the belt system minus what the
-    // body elements take (docs/model.md, belt energy).
-    double power = 0;
-    if (setup.belt_active) {
-      for (int i = 0; i < 3; ++i) {
-        const int seg = model.belt.c_segment[i];
-        power -= ev.F_VC[i].dot(kin.velocity(seg, ev.p_VC[i]));
-        power -= b.F_c[i] * b.u_dot[kDc1 + i];
-      }
-    }
-    if (have_last) belt_work_J += 0.5 * (power + last_power) * (t - last_t);
-    last_power = power;
-    last_t = t;
-    have_last = true;
-    rec.add("belt_work_J", belt_work_J);
+    rec.add("belt_work_J", ys[kIdxBeltWork] - y0[kIdxBeltWork]);
     rec.end_row();
   };
 
@@ -196,6 +180,7 @@ SimulationResult run_crash(const Model& model, const RunSetup& setup, History hi
     d.body_load_impulse_Ns = m1.mass_kg * Vec2(-dvx, -model.gravity_mps2 * T - dvz);
   }
   res.final_state = y;
+  const double belt_work_J = y[kIdxBeltWork] - y0[kIdxBeltWork];
   res.metrics = compute_metrics(model, res.series, belt_work_J - recoverable);
   d.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
   return res;
