@@ -34,7 +34,7 @@ constexpr int kNormComponents = kIdxDissipated;
 // Which components of the full state CVODE integrates, in order: q, q', the belt unknowns u
 // only when the belt is active, and the bookkeeping integrals last. Without the belt nothing
 // depends on u (its derivative -u / 1 ms only relaxes it to zero, and it starts at zero), so it
-// is left out and keeps its value; that shrinks the Newton system from 33 to 23 unknowns.
+// is left out and keeps its value; that shrinks the Newton system from 34 to 24 unknowns.
 class Layout {
  public:
   explicit Layout(bool belt_active) {
@@ -66,7 +66,7 @@ class Layout {
 // J_rq = [A; F] and J_rr = [B E; G H]:
 //   R x_r = b_r + gamma J_rq b_q,  R = I - gamma J_rr - gamma^2 [J_rq 0],
 // and then the w rows give x_w = b_w + gamma (Cq x_q + Cv x_v + Cu x_u). The LU is that of R,
-// 10 x 10 without the belt and 20 x 20 with it, instead of 23 x 23 or 33 x 33.
+// 10 x 10 without the belt and 20 x 20 with it, instead of 24 x 24 or 34 x 34.
 class NewtonSystem {
  public:
   explicit NewtonSystem(const Layout& layout)
@@ -289,7 +289,7 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
 // CVODE's linear-system function: J into the dense matrix when CVODE asks for a new one (jok
 // false) and gamma for the NewtonSystem, which factors its reduced matrix in the linear solver's
 // setup. CVODE's own linear-system function would copy a saved J into the matrix and form
-// I - gamma J over all 23 or 33 rows (SUNMatCopy, SUNMatScaleAddI) at every setup; with this one
+// I - gamma J over all 24 or 34 rows (SUNMatCopy, SUNMatScaleAddI) at every setup; with this one
 // CVODE keeps no copy of J and gamma comes as an argument instead of being read back from
 // I - gamma J. CVODE's heuristics for reusing J and rescaling the solutions stay as they are.
 int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunbooleantype jok,
