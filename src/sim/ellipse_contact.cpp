@@ -139,6 +139,13 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, double cos_angle
   const double b = ellipse.semi_w_m;
   check_semi_axes(a, b);
   const Eigen::Vector2d d = segment.p2 - segment.p1;
+  const double length_sq = d.squaredNorm();
+  PSOS_CHECK(length_sq > kMinSegmentLength_m * kMinSegmentLength_m,
+             "line segment ({}, {}) -> ({}, {}) has length {} m, needs > {} m", segment.p1.x(),
+             segment.p1.y(), segment.p2.x(), segment.p2.y(), std::sqrt(length_sq),
+             kMinSegmentLength_m);
+  PSOS_CHECK(segment.normal_side == 1 || segment.normal_side == -1,
+             "line segment normal_side must be +1 or -1, got {}", segment.normal_side);
   // Most pairs are apart: a centre farther on the free side than the larger semi-axis (which
   // bounds the support function h below) means no contact, decided without a square root or a
   // division. The margin keeps every pair that the exact test below could find in contact.
@@ -146,16 +153,9 @@ ContactGeometry ellipse_segment_contact(const Ellipse& ellipse, double cos_angle
     const Eigen::Vector2d rc = ellipse.center - segment.p1;
     const double side_dist = segment.normal_side * (d.x() * rc.y() - d.y() * rc.x());
     const double r = std::max(a, b) * (1 + 1e-9);
-    if (side_dist > 0 && side_dist * side_dist > r * r * d.squaredNorm() &&
-        (segment.normal_side == 1 || segment.normal_side == -1))
-      return {};
+    if (side_dist > 0 && side_dist * side_dist > r * r * length_sq) return {};
   }
-  const double length = d.norm();
-  PSOS_CHECK(length > kMinSegmentLength_m,
-             "line segment ({}, {}) -> ({}, {}) has length {} m, needs > {} m", segment.p1.x(),
-             segment.p1.y(), segment.p2.x(), segment.p2.y(), length, kMinSegmentLength_m);
-  PSOS_CHECK(segment.normal_side == 1 || segment.normal_side == -1,
-             "line segment normal_side must be +1 or -1, got {}", segment.normal_side);
+  const double length = std::sqrt(length_sq);
 
   // Segment frame: tangent t, free-side normal n = side * rot90(t).
   const Eigen::Vector2d t = d / length;

@@ -182,22 +182,22 @@ std::optional<std::string> belt_solve_rejected(const RunSetup& setup, const Eval
 // Restarts (see integrate_cvode) in a row from the same step. A mismatch that a fresh Jacobian
 // at a thousandth of the step does not remove is not the corrector's: the belt rates switch
 // within the step (a glide point chattering between stick and slip, whose mean rate CVODE
-// integrates), and the step is kept.
+// integrates), and the step is kept. (So is one whose belt residual stays above the limit:
+// before the check, the step's end was not solved at all.)
 constexpr int kMaxRestartsPerStep = 3;
 
-// Whether the belt rates of an accepted CVODE step are not a solution. dky holds CVODE's
-// derivative at the step's end (the packed state starts with q, q', u); ev is the corrector's
-// last evaluation, within the last correction of the end point. A converged corrector makes
-// them agree to that correction. After a change of glide modes or clipped laws, a Jacobian
-// from before can make the corrector's updates of the belt unknowns tiny while its residual is
-// not: the step then follows CVODE's extrapolating polynomial instead of the equations, and
-// from step to step the drift grows. Seen in rebounds, where all belt forces fall to zero:
-// webbing circulating through the four gliding points at up to 200 m/s while the right-hand
-// side gave zero, with b1 strains of 65 % (viscous belt, 5 m/s) or 655 % (standard belt, 80 %
-// occupant) at zero force. The allowance, 2 m/s plus half the rate, lies above what glide
-// points chattering between stick and slip give (CVODE integrating their mean rate, up to
-// about 2.7 m/s from the last iterate's in the 80 % occupant's rebound) and catches the drift
-// in its first steps.
+// Whether the belt rates of a CVODE step are not a solution. dky holds CVODE's derivative at the
+// step's end (the packed state starts with q, q', u), ev the evaluation there. A converged
+// corrector makes them agree to its tolerance. After a change of glide modes or clipped laws, a
+// Jacobian from before can make the corrector's updates of the belt unknowns tiny while its
+// residual is not: the step then follows CVODE's extrapolating polynomial instead of the
+// equations, and from step to step the drift grows. Seen in rebounds, where all belt forces fall
+// to zero: webbing circulating through the four gliding points at up to 260 m/s while the
+// equations gave zero, with b1 strains of 65 % (viscous belt, 5 m/s) or 655 % (standard belt,
+// 80 % occupant) at zero force. The allowance, 2 m/s beyond half the rate, lies above the
+// largest mismatch of the steps of the standard case and of the 20 m/s run (1.2 m/s, at glide
+// points chattering between stick and slip, whose mean rate CVODE integrates) and below the
+// drift's, which exceeds it within a few steps.
 constexpr double kBeltRateMismatch_mps = 2.0;
 bool belt_rates_disagree(const double* dky, const Evaluation& ev) {
   for (int k = 0; k < kBeltUnknowns; ++k) {
@@ -487,49 +487,68 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   }
   double t = t0;
   StateVector ym = y;  // the state at the end of the last accepted step
+  StateVector y_new = y;
+  Evaluation ev_step;  // with the belt: the evaluation at the end of each step CVODE takes
   int restarts_here = 0;  // consecutive restarts from the same step (see below)
+  double h_restart = 0;   // the step that failed first, from which the restarts' steps are cut
   for (double tstop : stops) {
     check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
     while (t < tstop) {
       sunrealtype tret = 0;
       const int flag = CVode(cv.mem(), tstop, cv.y(), &tret, CV_ONE_STEP);
       if (flag < 0) throw_cvode_failure(cv, layout, flag, data);
-      // One-step mode bypasses CVODE's own step limit: /solver/max_steps is enforced here.
-      if (++stats.steps > sp.max_steps)
+      // One-step mode bypasses CVODE's own step limit: /solver/max_steps is enforced here, on
+      // the accepted steps and the undone ones (below) together.
+      if (stats.steps + stats.belt_restarts + 1 > sp.max_steps)
         throw SimulationError(fmt::format("t = {:.6f} s: more than /solver/max_steps = {} steps",
                                           tret, sp.max_steps));
-      // A step whose belt rates disagree with the right-hand side (CVODE's derivative at the new
-      // point against the corrector's last evaluation) was taken with a stale Jacobian that
-      // hid the corrector's error (see belt_rates_disagree): it is undone, and CVODE restarts
-      // from the last good step with a new Jacobian.
+      layout.unpack(N_VGetArrayPointer(cv.y()), y_new);
+      // With the belt, the step's end is evaluated: for the history (glide modes and element
+      // directions where the next step's belt solves start, largest deflections and depths) and
+      // to check that CVODE's belt rates there are the equations' (see belt_rates_disagree). A
+      // step that fails the check was taken with a stale Jacobian that hid the corrector's
+      // error: it is undone, and CVODE restarts from the last accepted step with a new
+      // Jacobian and a tenth of the failed step (a hundredth, a thousandth at the next tries).
       if (setup.belt_active) {
-        CVodeGetDky(cv.mem(), tret, 1, dky.get());
-        if (restarts_here < kMaxRestartsPerStep &&
-            belt_rates_disagree(N_VGetArrayPointer(dky.get()), data.ev)) {
+        // Whether the step's end fails: its belt solve (an error, or a residual above the
+        // limit), or CVODE's rates there. After the restarts, a belt solve that still fails is
+        // a simulation failure; rates that still disagree are the equations' own (see
+        // kMaxRestartsPerStep) and the step is kept.
+        bool bad = false;
+        try {
+          evaluate(model, setup, history, tret, y_new, ev_step, yd);
+          CVodeGetDky(cv.mem(), tret, 1, dky.get());
+          bad = belt_solve_rejected(setup, ev_step, tret).has_value() ||
+                belt_rates_disagree(N_VGetArrayPointer(dky.get()), ev_step);
+        } catch (const SimulationError&) {
+          if (restarts_here >= kMaxRestartsPerStep) throw;
+          bad = true;
+        }
+        if (bad && restarts_here < kMaxRestartsPerStep) {
+          if (restarts_here == 0) CVodeGetLastStep(cv.mem(), &h_restart);
           ++restarts_here;
           ++stats.belt_restarts;
-          // The restart's first step is a tenth of the failed one (a hundredth at the second
-          // restart, ...): with gamma J small the corrector's updates are no longer suppressed.
-          sunrealtype h_failed = 0;
-          CVodeGetLastStep(cv.mem(), &h_failed);
           add_counters(cv, stats);  // CVodeReInit zeroes them
           layout.pack(ym, N_VGetArrayPointer(cv.y()));
           check_flag(CVodeReInit(cv.mem(), t, cv.y()), "CVodeReInit");
           check_flag(CVodeSetStopTime(cv.mem(), tstop), "CVodeSetStopTime");
-          check_flag(CVodeSetInitStep(cv.mem(), h_failed * std::pow(0.1, restarts_here)),
+          check_flag(CVodeSetInitStep(cv.mem(), h_restart * std::pow(0.1, restarts_here)),
                      "CVodeSetInitStep");
           data.jacobian_valid = false;
           continue;
         }
       }
       restarts_here = 0;
+      ++stats.steps;
       t = tret;
+      ym = y_new;
       // Accepted step: update the history from the state at its end, then the outputs.
-      layout.unpack(N_VGetArrayPointer(cv.y()), ym);
-      update_history(model, setup, ym, history);
-      // The belt's last evaluation in the step (the corrector's final iterate) gives the glide
-      // modes and element directions where the next step's belt solves start.
-      if (setup.belt_active) remember_belt_solution(data.ev.belt, history.belt);
+      if (setup.belt_active) {
+        update_history(ev_step, ym, history);
+        remember_belt_solution(ev_step.belt, history.belt);
+      } else {
+        update_history(model, setup, ym, history);
+      }
       emit_until(t);
     }
     if (tstop < t1) {
@@ -561,7 +580,9 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
   };
   for (long i = 0; i <= n; ++i) {
     const double t = t0 + i * h;
-    // One evaluation at the step point serves its outputs and the step's first stage.
+    // One evaluation at the step point serves its outputs and the step's first stage (none at
+    // the end point unless an output falls there).
+    if (i == n && !(next_out < touts.size() && touts[next_out] <= t + 0.5 * h)) break;
     rhs(t, y, k1);
     // Outputs at the step points nearest to the requested times (exact when the output
     // interval is a multiple of the step).

@@ -211,7 +211,7 @@ StateVector settle(const Model& model, long* steps) {
   if (steps) *steps = stats.steps;
   y.segment<kNumDof>(kIdxQd).setZero();
   y.segment<kBeltUnknowns>(kIdxBelt).setZero();
-  y.tail<3>().setZero();
+  y.tail<kStateSize - kIdxDissipated>().setZero();  // the bookkeeping integrals
   return y;
 }
 
