@@ -152,6 +152,10 @@ struct CallbackData {
   NewtonSystem* newton;
   void* cvode_mem = nullptr;
   bool jacobian_valid = false;  // the dense matrix holds a complete J
+  bool in_jacobian = false;     // the right-hand side is called for J's columns
+  // The belt solution of the last evaluation that was not a Jacobian column: in an accepted
+  // step, that of the corrector's last iterate.
+  BeltSolution corrector_belt{};
   StateVector y_full;  // the full state of an evaluation (components CVODE leaves out stay)
   Evaluation ev{};
   std::string last_error{};  // from CVODE's error handler
@@ -182,26 +186,28 @@ std::optional<std::string> belt_solve_rejected(const RunSetup& setup, const Eval
 // Restarts (see integrate_cvode) in a row from the same step. A mismatch that a fresh Jacobian
 // at a thousandth of the step does not remove is not the corrector's: the belt rates switch
 // within the step (a glide point chattering between stick and slip, whose mean rate CVODE
-// integrates), and the step is kept. (So is one whose belt residual stays above the limit:
-// before the check, the step's end was not solved at all.)
+// integrates), and the step is kept.
 constexpr int kMaxRestartsPerStep = 3;
 
 // Whether the belt rates of a CVODE step are not a solution. dky holds CVODE's derivative at the
-// step's end (the packed state starts with q, q', u), ev the evaluation there. A converged
-// corrector makes them agree to its tolerance. After a change of glide modes or clipped laws, a
+// step's end (the packed state starts with q, q', u), `corrector` the belt solution of the
+// corrector's last iterate, which lies within the last correction of the end point. A converged
+// corrector makes them agree to that correction. After a change of glide modes or clipped laws, a
 // Jacobian from before can make the corrector's updates of the belt unknowns tiny while its
 // residual is not: the step then follows CVODE's extrapolating polynomial instead of the
 // equations, and from step to step the drift grows. Seen in rebounds, where all belt forces fall
 // to zero: webbing circulating through the four gliding points at up to 260 m/s while the
 // equations gave zero, with b1 strains of 65 % (viscous belt, 5 m/s) or 655 % (standard belt,
-// 80 % occupant) at zero force. The allowance, 2 m/s beyond half the rate, lies above the
-// largest mismatch of the steps of the standard case and of the 20 m/s run (1.2 m/s, at glide
-// points chattering between stick and slip, whose mean rate CVODE integrates) and below the
-// drift's, which exceeds it within a few steps.
+// 80 % occupant) at zero force. The allowance, 2 m/s beyond half the rate, lies above what glide
+// points chattering between stick and slip give (CVODE integrating their mean rate: up to about
+// 2.7 m/s from the last iterate's in the 80 % occupant's rebound) and catches the drift in its
+// first steps. (Against a fresh evaluation at the step's end instead of the last iterate, the
+// check fired where the belt equations themselves give rates of hundreds of m/s at zero force,
+// and restarted the 60 % occupant's rebound 12000 times.)
 constexpr double kBeltRateMismatch_mps = 2.0;
-bool belt_rates_disagree(const double* dky, const Evaluation& ev) {
+bool belt_rates_disagree(const double* dky, const BeltSolution& corrector) {
   for (int k = 0; k < kBeltUnknowns; ++k) {
-    const double integrated = dky[kIdxBelt + k], rhs = ev.belt.u_dot[k];
+    const double integrated = dky[kIdxBelt + k], rhs = corrector.u_dot[k];
     if (std::abs(integrated - rhs) > kBeltRateMismatch_mps + 0.5 * std::abs(rhs)) return true;
   }
   return false;
@@ -227,6 +233,7 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     // (an upper bound of the residual at the accepted steps).
     d->stats->record(d->ev);
     if (!d->ev.belt.converged) ++d->stats->belt_unconverged;
+    if (!d->in_jacobian && d->setup->belt_active) d->corrector_belt = d->ev.belt;
     double* out = N_VGetArrayPointer(ydot);
     layout.pack(yd, out);
     for (int k = 0; k < layout.size(); ++k)
@@ -272,6 +279,11 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
   const double* ewt = N_VGetArrayPointer(tmp2);
   const double* f0 = N_VGetArrayPointer(fy);
   const double* f1 = N_VGetArrayPointer(tmp1);
+  struct InJacobian {  // marks the columns' evaluations (see CallbackData::corrector_belt)
+    bool& flag;
+    explicit InJacobian(bool& f) : flag(f) { flag = true; }
+    ~InJacobian() { flag = false; }
+  } in_jacobian(d->in_jacobian);
   for (int j = 0; j < d->layout->dynamic(); ++j) {
     const double yj = yp[j];
     const double inc = std::max(srur * std::abs(yj), min_inc / ewt[j]);
@@ -487,8 +499,6 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
   }
   double t = t0;
   StateVector ym = y;  // the state at the end of the last accepted step
-  StateVector y_new = y;
-  Evaluation ev_step;  // with the belt: the evaluation at the end of each step CVODE takes
   int restarts_here = 0;  // consecutive restarts from the same step (see below)
   double h_restart = 0;   // the step that failed first, from which the restarts' steps are cut
   for (double tstop : stops) {
@@ -502,29 +512,14 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       if (stats.steps + stats.belt_restarts + 1 > sp.max_steps)
         throw SimulationError(fmt::format("t = {:.6f} s: more than /solver/max_steps = {} steps",
                                           tret, sp.max_steps));
-      layout.unpack(N_VGetArrayPointer(cv.y()), y_new);
-      // With the belt, the step's end is evaluated: for the history (glide modes and element
-      // directions where the next step's belt solves start, largest deflections and depths) and
-      // to check that CVODE's belt rates there are the equations' (see belt_rates_disagree). A
-      // step that fails the check was taken with a stale Jacobian that hid the corrector's
-      // error: it is undone, and CVODE restarts from the last accepted step with a new
-      // Jacobian and a tenth of the failed step (a hundredth, a thousandth at the next tries).
-      if (setup.belt_active) {
-        // Whether the step's end fails: its belt solve (an error, or a residual above the
-        // limit), or CVODE's rates there. After the restarts, a belt solve that still fails is
-        // a simulation failure; rates that still disagree are the equations' own (see
-        // kMaxRestartsPerStep) and the step is kept.
-        bool bad = false;
-        try {
-          evaluate(model, setup, history, tret, y_new, ev_step, yd);
-          CVodeGetDky(cv.mem(), tret, 1, dky.get());
-          bad = belt_solve_rejected(setup, ev_step, tret).has_value() ||
-                belt_rates_disagree(N_VGetArrayPointer(dky.get()), ev_step);
-        } catch (const SimulationError&) {
-          if (restarts_here >= kMaxRestartsPerStep) throw;
-          bad = true;
-        }
-        if (bad && restarts_here < kMaxRestartsPerStep) {
+      // With the belt, CVODE's belt rates at the step's end must be those of the corrector's
+      // last evaluation (see belt_rates_disagree). A step that fails the check was taken with a
+      // stale Jacobian that hid the corrector's error: it is undone, and CVODE restarts from the
+      // last accepted step with a new Jacobian and a tenth of the failed step (a hundredth, a
+      // thousandth at the next tries).
+      if (setup.belt_active && restarts_here < kMaxRestartsPerStep) {
+        CVodeGetDky(cv.mem(), tret, 1, dky.get());
+        if (belt_rates_disagree(N_VGetArrayPointer(dky.get()), data.corrector_belt)) {
           if (restarts_here == 0) CVodeGetLastStep(cv.mem(), &h_restart);
           ++restarts_here;
           ++stats.belt_restarts;
@@ -541,14 +536,12 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       restarts_here = 0;
       ++stats.steps;
       t = tret;
-      ym = y_new;
       // Accepted step: update the history from the state at its end, then the outputs.
-      if (setup.belt_active) {
-        update_history(ev_step, ym, history);
-        remember_belt_solution(ev_step.belt, history.belt);
-      } else {
-        update_history(model, setup, ym, history);
-      }
+      layout.unpack(N_VGetArrayPointer(cv.y()), ym);
+      update_history(model, setup, ym, history);
+      // The corrector's last evaluation gives the glide modes and element directions where the
+      // next step's belt solves start.
+      if (setup.belt_active) remember_belt_solution(data.corrector_belt, history.belt);
       emit_until(t);
     }
     if (tstop < t1) {
