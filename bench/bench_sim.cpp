@@ -90,25 +90,15 @@ void BM_StandardCaseRk4_50us(benchmark::State& state) {
 void BM_StandardCaseRk4_20us(benchmark::State& state) {
   run(state, load("standard_case.json", {"/solver/method=\"rk4\"", "/solver/step_s=2e-5"}));
 }
-BENCHMARK(BM_UnbeltedCvode)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
-BENCHMARK(BM_UnbeltedRk4_10us)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(true);
-BENCHMARK(BM_StandardCaseCvode)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
-BENCHMARK(BM_StandardCaseRk4_50us)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(true);
-BENCHMARK(BM_StandardCaseRk4_20us)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(true);
+// Whole runs: milliseconds, medians of n repetitions.
+template <int n>
+void whole_run(benchmark::internal::Benchmark* b) {
+  b->Unit(benchmark::kMillisecond)->Repetitions(n)->ReportAggregatesOnly(true);
+}
+BENCHMARK(BM_UnbeltedCvode)->Apply(whole_run<5>);
+BENCHMARK(BM_UnbeltedRk4_10us)->Apply(whole_run<3>);
+BENCHMARK(BM_StandardCaseCvode)->Apply(whole_run<5>);
+BENCHMARK(BM_StandardCaseRk4_50us)->Apply(whole_run<3>);
+BENCHMARK(BM_StandardCaseRk4_20us)->Apply(whole_run<3>);
 
 }  // namespace

@@ -152,12 +152,12 @@ struct CallbackData {
   NewtonSystem* newton;
   void* cvode_mem = nullptr;
   bool jacobian_valid = false;  // the dense matrix holds a complete J
-  bool in_jacobian = false;     // the right-hand side is called for J's columns
-  // The belt solution of the last evaluation that was not a Jacobian column: in an accepted
-  // step, that of the corrector's last iterate.
-  BeltSolution corrector_belt{};
   StateVector y_full;  // the full state of an evaluation (components CVODE leaves out stay)
+  // The right-hand side's evaluations, its Jacobian's columns apart: in an accepted step, `ev`
+  // holds the corrector's last iterate; `jacobian_ev` keeps the position stage that J's
+  // columns of q' and u share.
   Evaluation ev{};
+  Evaluation jacobian_ev{};
   std::string last_error{};  // from CVODE's error handler
   std::string rhs_error{};   // from the right-hand side
 };
@@ -213,27 +213,26 @@ bool belt_rates_disagree(const double* dky, const BeltSolution& corrector) {
   return false;
 }
 
-// CVODE right-hand side: never throws. Returns 1 (recoverable) for a failed belt solve or a
-// non-finite derivative so that CVODE retries with a smaller step, -1 for anything else.
-int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-  auto* d = static_cast<CallbackData*>(user_data);
+// The right-hand side at the packed state y into ev and ydot: never throws. Returns 1
+// (recoverable) for a failed belt solve or a non-finite derivative so that CVODE retries with a
+// smaller step, -1 for anything else.
+int evaluate_packed(CallbackData* d, Evaluation& ev, sunrealtype t, N_Vector y, N_Vector ydot) {
   try {
     const Layout& layout = *d->layout;
     layout.unpack(N_VGetArrayPointer(y), d->y_full);
     StateVector yd;
-    evaluate(*d->model, *d->setup, *d->history, t, d->y_full, d->ev, yd);
+    evaluate(*d->model, *d->setup, *d->history, t, d->y_full, ev, yd);
     ++d->stats->rhs_evaluations;
     // A belt solve that leaves equations (1) unsatisfied gives rates that mean nothing: CVODE
     // retries with a smaller step rather than integrating them.
-    if (const auto why = belt_solve_rejected(*d->setup, d->ev, t)) {
+    if (const auto why = belt_solve_rejected(*d->setup, ev, t)) {
       d->rhs_error = *why;
       return 1;
     }
     // Every evaluation counts for the belt diagnostics, trial states of the integrator included
     // (an upper bound of the residual at the accepted steps).
-    d->stats->record(d->ev);
-    if (!d->ev.belt.converged) ++d->stats->belt_unconverged;
-    if (!d->in_jacobian && d->setup->belt_active) d->corrector_belt = d->ev.belt;
+    d->stats->record(ev);
+    if (!ev.belt.converged) ++d->stats->belt_unconverged;
     double* out = N_VGetArrayPointer(ydot);
     layout.pack(yd, out);
     for (int k = 0; k < layout.size(); ++k)
@@ -253,6 +252,12 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     d->rhs_error = "unknown exception in the right-hand side";
     return -1;
   }
+}
+
+// CVODE right-hand side (see evaluate_packed).
+int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* d = static_cast<CallbackData*>(user_data);
+  return evaluate_packed(d, d->ev, t, y, ydot);
 }
 
 // CVODE's difference-quotient Jacobian (cvLsDenseDQJac: forward differences, the same
@@ -279,16 +284,11 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* us
   const double* ewt = N_VGetArrayPointer(tmp2);
   const double* f0 = N_VGetArrayPointer(fy);
   const double* f1 = N_VGetArrayPointer(tmp1);
-  struct InJacobian {  // marks the columns' evaluations (see CallbackData::corrector_belt)
-    bool& flag;
-    explicit InJacobian(bool& f) : flag(f) { flag = true; }
-    ~InJacobian() { flag = false; }
-  } in_jacobian(d->in_jacobian);
   for (int j = 0; j < d->layout->dynamic(); ++j) {
     const double yj = yp[j];
     const double inc = std::max(srur * std::abs(yj), min_inc / ewt[j]);
     yp[j] += inc;
-    const int flag = cvode_rhs(t, y, tmp1, user_data);
+    const int flag = evaluate_packed(d, d->jacobian_ev, t, y, tmp1);
     yp[j] = yj;
     if (flag != 0) return flag;
     const double inv = 1.0 / inc;
@@ -436,7 +436,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
                     .cvode_mem = cv.mem(),
                     .y_full = y};
   // The Jacobian's columns of q' and u share the position stage of its base point.
-  data.ev.reuse_stages = true;
+  data.jacobian_ev.reuse_stages = true;
   layout.pack(y, N_VGetArrayPointer(cv.y()));
   // Absolute tolerances per state group.
   double* atol = N_VGetArrayPointer(cv.atol());
@@ -519,7 +519,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       // thousandth at the next tries).
       if (setup.belt_active && restarts_here < kMaxRestartsPerStep) {
         CVodeGetDky(cv.mem(), tret, 1, dky.get());
-        if (belt_rates_disagree(N_VGetArrayPointer(dky.get()), data.corrector_belt)) {
+        if (belt_rates_disagree(N_VGetArrayPointer(dky.get()), data.ev.belt)) {
           if (restarts_here == 0) CVodeGetLastStep(cv.mem(), &h_restart);
           ++restarts_here;
           ++stats.belt_restarts;
@@ -541,7 +541,7 @@ void integrate_cvode(const Model& model, const RunSetup& setup, History& history
       update_history(model, setup, ym, history);
       // The corrector's last evaluation gives the glide modes and element directions where the
       // next step's belt solves start.
-      if (setup.belt_active) remember_belt_solution(data.corrector_belt, history.belt);
+      if (setup.belt_active) remember_belt_solution(data.ev.belt, history.belt);
       emit_until(t);
     }
     if (tstop < t1) {
@@ -573,13 +573,14 @@ void integrate_rk4(const Model& model, const RunSetup& setup, History& history, 
   };
   for (long i = 0; i <= n; ++i) {
     const double t = t0 + i * h;
-    // One evaluation at the step point serves its outputs and the step's first stage (none at
-    // the end point unless an output falls there).
-    if (i == n && !(next_out < touts.size() && touts[next_out] <= t + 0.5 * h)) break;
-    rhs(t, y, k1);
     // Outputs at the step points nearest to the requested times (exact when the output
     // interval is a multiple of the step).
-    while (next_out < touts.size() && touts[next_out] <= t + 0.5 * h) {
+    auto output_due = [&] { return next_out < touts.size() && touts[next_out] <= t + 0.5 * h; };
+    // One evaluation at the step point serves its outputs and the step's first stage (none at
+    // the end point unless an output falls there).
+    if (i == n && !output_due()) break;
+    rhs(t, y, k1);
+    while (output_due()) {
       stats.record(ev);
       if (output) output(touts[next_out], y, ev);
       ++next_out;
