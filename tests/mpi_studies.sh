@@ -39,7 +39,8 @@ wait_rows() {  # wait_rows FILE N: until FILE has N data rows (at most 120 s)
   fail "$1 never reached $2 rows"
 }
 
-# 2 sizes x 12 Latin hypercube samples of the impact speed and the D-ring friction, 0.1 s each.
+# 2 sizes x 12 Latin hypercube samples of the impact speed and the belt friction at B2 (the
+# chest), 0.1 s each.
 cat > "$tmp/sweep.json" <<EOF
 {
   "study": "sweep",

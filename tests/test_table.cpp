@@ -2,7 +2,9 @@
 // beyond the ends, slopes of the interval, and integrals against trapezoid sums done by hand.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "base/error.hpp"
 #include "base/table.hpp"
@@ -65,6 +67,22 @@ TEST(Table, SinglePointIsAConstantAndEmptyOrSingleHasZeroSlope) {
   EXPECT_EQ(Table{}.integral(0.0, 1.0), 0.0);
   EXPECT_TRUE(Table{}.empty());
   EXPECT_FALSE(one.empty());
+}
+
+// A mismatched table is an error for its slope and integral too, even where one point is used.
+TEST(Table, SlopeAndIntegralOfAMismatchedTableAreCheckErrorsNamingBothSizes) {
+  const Table bad{{0.0, 1.0, 2.0}, {0.0, 1.0}};
+  const Table single_x{{0.0}, {0.0, 1.0}};
+  for (const auto& call : std::vector<std::function<void()>>{
+           [&] { bad.slope(0.5); }, [&] { bad.integral(0.0, 1.0); },
+           [&] { single_x.slope(0.0); }, [&] { single_x.integral(0.0, 1.0); }}) {
+    try {
+      call();
+      ADD_FAILURE() << "expected a CheckError";
+    } catch (const CheckError& e) {
+      EXPECT_NE(std::string(e.what()).find("table sizes"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Table, EvaluatingAnEmptyOrMismatchedTableIsACheckErrorNamingBothSizes) {

@@ -28,6 +28,7 @@ double Table::operator()(double xq) const {
 }
 
 double Table::slope(double xq) const {
+  PSOS_CHECK(x.size() == y.size(), "table sizes {} and {}", x.size(), y.size());
   if (x.size() < 2) return 0.0;
   if (!extrapolate_linear && (xq < x.front() || xq > x.back())) return 0.0;
   const std::size_t i = interval(x, xq);
@@ -35,6 +36,7 @@ double Table::slope(double xq) const {
 }
 
 double Table::integral(double x0, double x1) const {
+  PSOS_CHECK(x.size() == y.size(), "table sizes {} and {}", x.size(), y.size());
   if (x1 < x0) return -integral(x1, x0);
   if (x.size() < 2) return (x.empty() ? 0.0 : y[0]) * (x1 - x0);
   // Breakpoints inside (x0, x1) split the integral into exact trapezoids.
