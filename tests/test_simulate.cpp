@@ -97,10 +97,36 @@ TEST(Simulate, TimeSeriesAreBitIdenticalToTheRecordedDigests) {
   EXPECT_EQ(compared, static_cast<int>(golden.size()));  // no recorded column went missing
 }
 
+// Largest speed in the vehicle frame of the points whose x and z columns are named by `point`
+// ("seg1" -> seg1_x_m, seg1_z_m), from sample-to-sample differences.
+double largest_speed_mps(const TimeSeries& s, const std::vector<std::string>& points) {
+  const std::vector<double>& t = s.at("t_s");
+  double v = 0;
+  for (const std::string& p : points) {
+    const std::vector<double>& x = s.at(p + "_x_m");
+    const std::vector<double>& z = s.at(p + "_z_m");
+    for (std::size_t i = 1; i < t.size(); ++i)
+      v = std::max(v, std::hypot(x[i] - x[i - 1], z[i] - z[i - 1]) / (t[i] - t[i - 1]));
+  }
+  return v;
+}
+
+// Largest gliding speed of the webbing past B2..B5.
+double largest_glide_speed_mps(const TimeSeries& s) {
+  const std::vector<double>& t = s.at("t_s");
+  double v = 0;
+  for (const char* g : {"glide_b12_m", "glide_b23_m", "glide_b34_m", "glide_b45_m"}) {
+    const std::vector<double>& u = s.at(g);
+    for (std::size_t i = 1; i < t.size(); ++i)
+      v = std::max(v, std::abs(u[i] - u[i - 1]) / (t[i] - t[i - 1]));
+  }
+  return v;
+}
+
 // Random valid configurations (issue: hardening): occupant size, pulse shape and severity, belt
 // friction and slack, webbing law, neck and spine joints, tolerance, all within their documented
-// bounds. Every run ends with finite, physically bounded results or a SimulationError that says
-// when; nothing else. The seed is printed (PSOS_PROPERTY_SEED and PSOS_PROPERTY_RUNS override).
+// bounds. Every run ends with finite, physically bounded results (speeds included) or a
+// SimulationError that says when; nothing else. The seed is printed (PSOS_PROPERTY_SEED and PSOS_PROPERTY_RUNS override).
 TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
   const char* env_seed = std::getenv("PSOS_PROPERTY_SEED");
   const char* env_runs = std::getenv("PSOS_PROPERTY_RUNS");
@@ -111,6 +137,8 @@ TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
     return std::uniform_real_distribution<double>(lo, hi)(rng);
   };
   std::map<std::string, int> outcomes;
+  double speed_ratio = 0;   // largest speed over delta-v seen
+  double shoulder_wrap = 0;  // largest wrap at B2 or B3 of the runs that end
   for (int k = 0; k < runs; ++k) {
     std::vector<std::string> sets = {"/solver/end_time_s=0.2", "/solver/max_wall_s=5",
                                      fmt::format("/solver/rtol={:.3g}", std::pow(10, uniform(-6, -4)))};
@@ -146,6 +174,18 @@ TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
                 r.metrics.at("shoulder_belt_strain_peak_pct") + 1e-9) << what;
       EXPECT_LT(r.metrics.at("head_excursion_peak_m"), 1.0) << what;  // inside the car
       EXPECT_LT(r.metrics.at("shoulder_belt_force_peak_kN"), 40.0) << what;
+      // Nothing moves against the vehicle faster than twice its change of speed (measured at
+      // most 1.08 times, the unbelted head at 13.4 m/s): segments, belt nodes, gliding webbing.
+      const double dv = r.metrics.at("pulse_delta_v_mps");
+      const double body = largest_speed_mps(r.series, {"seg1", "seg2", "seg3", "seg4", "seg5",
+                                                       "seg6", "seg7", "seg8", "B1", "B2", "B3",
+                                                       "B4", "B5", "B6"});
+      const double glide = largest_glide_speed_mps(r.series);
+      EXPECT_LT(body, 2 * dv) << what;
+      EXPECT_LT(glide, 2 * dv) << what;
+      speed_ratio = std::max(speed_ratio, std::max(body, glide) / dv);
+      for (const char* w : {"wrap_B2_rad", "wrap_B3_rad"})
+        for (double v : r.series.at(w)) shoulder_wrap = std::max(shoulder_wrap, v);
       ++outcomes["ok"];
     } catch (const SimulationError& e) {
       const std::string m = e.what();
@@ -158,7 +198,8 @@ TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
   }
   std::printf("  seed %llu, %d runs:", static_cast<unsigned long long>(seed), runs);
   for (const auto& [o, n] : outcomes) std::printf(" %s %d;", o.c_str(), n);
-  std::printf("\n");
+  std::printf(" largest speed %.2f x delta-v, shoulder wrap %.2f rad\n", speed_ratio,
+              shoulder_wrap);
   EXPECT_GE(outcomes["ok"], runs * 9 / 10);  // the model handles its documented range
 }
 
