@@ -153,13 +153,15 @@ TEST(OccupantSystem, UnbeltedStateLeavesTheBeltUnknownsOut) {
     EXPECT_EQ(system.component_name(k).find("defl_"), std::string::npos) << k;
 }
 
-// Outside the node model (docs/model.md, Limits): the 95th climbing the seat back in the
-// rebound of a 9.9 m/s pulse folds the loaded shoulder belt over B2 by 2.4 rad; the belt solve
-// fails there, and the failure says so with the wrap angles (a random configuration's case).
+// Outside the node model (docs/model.md, Limits): the 95th with its D-ring at mid travel, 3 cm
+// above the shoulder, climbs the seat back in the rebound of a 9.9 m/s pulse and folds the
+// loaded shoulder belt over B2 by 2.4 rad; the belt solve fails there, and the failure says so
+// with the wrap angles (a random configuration's case).
 TEST(OccupantSystem, ShoulderBeltFoldedPastARightAngleFailsNamingTheFold) {
   const Model model = test::load_config(
       "standard_case.json",
-      {"/solver/rtol=2.32e-06", "/occupant/family=\"hybrid3_95m\"", "/pulse/delta_v_mps=9.943",
+      {"/belt/upper_anchor={\"height_adjust_m\": 0}", "/solver/rtol=2.32e-06",
+       "/occupant/family=\"hybrid3_95m\"", "/pulse/delta_v_mps=9.943",
        "/pulse/duration_s=0.0717", "/belt/friction/0=0.188", "/belt/friction/1=0.091",
        "/belt/friction/2=0.189", "/belt/friction/3=0.186", "/belt/slack_m=0.0017",
        "/occupant/joints/neck/stiffness_Nm_per_rad=149.1",

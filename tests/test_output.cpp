@@ -92,7 +92,11 @@ TEST(Output, GeometryJsonHoldsTheScaledModel) {
   }
   const json& belt = g["belt"];
   EXPECT_TRUE(belt["enabled"].get<bool>());
-  expect_vec2(belt["anchors_m"]["A1"], unit.belt.a1_m, "A1");
+  // The D-ring's height adjuster follows the stature too (raised for the taller occupant).
+  EXPECT_GT(m.belt.a1_height_adjust_m, 0.0);
+  expect_vec2(belt["anchors_m"]["A1"], m.belt.a1_m, "A1");
+  EXPECT_NEAR(m.belt.a1_m.y(), unit.belt.a1_m.y() + m.belt.a1_height_adjust_m, 1e-15);
+  EXPECT_EQ(m.belt.a1_m.x(), unit.belt.a1_m.x());
   expect_vec2(belt["anchors_m"]["A3"], m.belt.a3_m, "A3");
   for (int i = 0; i < 3; ++i) {
     const json& c = belt["body_points"][i];

@@ -2,6 +2,7 @@
 // settled state at rest, and the belt lying on the body where a test lab routes it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -53,6 +54,35 @@ TEST(SeatTrack, FifthForwardFiftiethMidNinetyFifthRearmostAndLinearBetween) {
   EXPECT_NEAR(seat_track_for_stature(0.5 * (1.753 + 1.880), travel), -0.06, 1e-12);
   EXPECT_NEAR(seat_track_for_stature(1.30, travel), 0.12, 1e-12);  // clamped at the stops
   EXPECT_NEAR(seat_track_for_stature(2.10, travel), -0.12, 1e-12);
+}
+
+// docs/parameters.md 7: the D-ring's height adjuster at mid travel up to the 50th male, rising
+// to the top of its travel at the 95th (1.88 m) and staying there; exact to 1e-12 m.
+TEST(DRingHeight, MidTravelUpToTheFiftiethRisingToTheTopAtTheNinetyFifth) {
+  const double travel = 0.12;
+  EXPECT_EQ(d_ring_adjust_for_stature(1.501, travel), 0.0);
+  EXPECT_EQ(d_ring_adjust_for_stature(1.753, travel), 0.0);
+  EXPECT_NEAR(d_ring_adjust_for_stature(0.5 * (1.753 + 1.880), travel), 0.03, 1e-12);
+  EXPECT_NEAR(d_ring_adjust_for_stature(1.880, travel), 0.06, 1e-12);
+  EXPECT_NEAR(d_ring_adjust_for_stature(2.45, travel), 0.06, 1e-12);  // at the stop
+  // By occupant for the 95th; a number set in the config wins.
+  EXPECT_NEAR(load_size(kSizes[2]).belt.a1_height_adjust_m, 0.06, 1e-12);
+  std::vector<std::string> mid = kSizes[2];
+  mid.push_back("/belt/upper_anchor={\"height_adjust_m\": -0.02}");
+  EXPECT_EQ(load_size(mid).belt.a1_height_adjust_m, -0.02);
+  EXPECT_NEAR(load_size(kSizes[2]).belt.a1_m.y() - load_size(mid).belt.a1_m.y(), 0.08, 1e-12);
+}
+
+// The 95th's shoulder node stays below the D-ring's node through the standard case (by 5 cm at
+// least; measured 5.4 cm). With the D-ring at mid travel it rose 5.3 cm above it in the rebound,
+// where the loaded shoulder belt can fold over B2 (docs/model.md, Limits).
+TEST(DRingHeight, NinetyFifthShoulderStaysBelowTheDRingThroughTheStandardCase) {
+  const SimulationResult r = simulate(test::load_config("standard_case.json", kSizes[2]));
+  const std::vector<double>& b1 = r.series.at("B1_z_m");
+  const std::vector<double>& b2 = r.series.at("B2_z_m");
+  double highest = -1;
+  for (std::size_t i = 0; i < b1.size(); ++i) highest = std::max(highest, b2[i] - b1[i]);
+  EXPECT_LT(highest, -0.05);
 }
 
 // Every size comes to rest in equilibrium against pan and back: at t = 0 no segment accelerates

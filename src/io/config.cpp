@@ -542,11 +542,16 @@ void read_belt_anchors(ObjectReader& n, BeltParams& b) {
   b.a2_m = anchors.vec2("A2");
   b.a3_m = anchors.vec2("A3");
   anchors.finish();
-  // The upper anchor's height adjuster moves A1 vertically (FMVSS 210: checked at mid-range).
+  // The upper anchor's height adjuster moves A1 vertically, by occupant unless a number; the
+  // seating adds it to A1 (src/sim/seating.cpp).
   ObjectReader upper = n.object_or_empty("upper_anchor");
-  b.a1_height_adjust_m =
-      upper.number_or("height_adjust_m", b.a1_height_adjust_m, Range{-0.15, 0.15, false});
-  b.a1_m.y() += b.a1_height_adjust_m;
+  b.a1_height_travel_m =
+      upper.number_or("travel_m", b.a1_height_travel_m, Range{0, 0.3, false});
+  upper.set_default("height_adjust_m", "by_occupant");
+  const json& adjust = upper.require("height_adjust_m");
+  b.a1_height_by_occupant = adjust.is_string() && adjust.get<std::string>() == "by_occupant";
+  if (!b.a1_height_by_occupant)
+    b.a1_height_adjust_m = upper.number("height_adjust_m", Range{-0.15, 0.15, false});
   upper.finish();
   ObjectReader lateral = n.object_or_empty("lateral_offsets_m");
   b.lateral_offset_m[0] = lateral.number_or("A1", b.lateral_offset_m[0], Range{0, 1, false});

@@ -188,7 +188,11 @@ struct PretensionerParams {
 struct BeltParams {
   bool enabled = true;
   Eigen::Vector2d a1_m{0, 0}, a2_m{0, 0}, a3_m{0, 0};  // anchors in the vehicle frame
-  double a1_height_adjust_m = 0;  // upper anchor's height adjuster (already added to a1_m)
+  // The upper anchor's height adjuster, added to a1_m's z when the occupant is seated; by
+  // occupant: mid travel up to the 50th male's stature, rising to the top for the 95th's.
+  double a1_height_adjust_m = 0;
+  bool a1_height_by_occupant = true;
+  double a1_height_travel_m = 0.12;  // full travel of the adjuster, centred on a1_m
   std::array<Eigen::Vector2d, 3> c_m;                  // C1..C3 in their segment frames
   std::array<int, 3> c_segment = {kThorax, kAbdomen, kPelvis};
   std::array<double, 3> c_length_m = {0.1, 0.08, 0.05};  // unloaded lengths of c1..c3

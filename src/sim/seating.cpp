@@ -162,12 +162,20 @@ double seat_track_for_stature(double stature_m, double travel_m) {
   return track[k] + f * (track[k + 1] - track[k]);
 }
 
+double d_ring_adjust_for_stature(double stature_m, double travel_m) {
+  if (stature_m <= kTrackStature_m[1]) return 0.0;
+  const double f = std::min(1.0, (stature_m - kTrackStature_m[1]) /
+                                     (kTrackStature_m[2] - kTrackStature_m[1]));
+  return 0.5 * travel_m * f;
+}
+
 void seat_occupant(Model& m) {
-  if (m.seat.track_by_occupant) {
-    const double stature = m.anthropometry.stature_m > 0 ? m.anthropometry.stature_m
-                                                         : occupant_stature_m(m);
-    m.seat.track_m = seat_track_for_stature(stature, m.seat.travel_m);
-  }
+  const double stature =
+      m.anthropometry.stature_m > 0 ? m.anthropometry.stature_m : occupant_stature_m(m);
+  if (m.seat.track_by_occupant) m.seat.track_m = seat_track_for_stature(stature, m.seat.travel_m);
+  if (m.belt.a1_height_by_occupant)
+    m.belt.a1_height_adjust_m = d_ring_adjust_for_stature(stature, m.belt.a1_height_travel_m);
+  m.belt.a1_m.y() += m.belt.a1_height_adjust_m;
   for (int s : {m.seat.cushion, m.seat.back, m.seat.head_restraint})
     move_surface(m, s, Vec2(m.seat.track_m, 0));
   if (!m.hpoint_seated) return;

@@ -13,7 +13,13 @@ namespace psos {
 /// rearmost, linear in stature between them and clamped outside.
 double seat_track_for_stature(double stature_m, double travel_m);
 
-/// Moves the seat's surfaces by its track position (by occupant unless set) and, with a seated
+/// Height adjuster setting of the upper anchor for an occupant of this stature: mid travel (0)
+/// up to the 50th male (1.753 m), rising linearly to the top (+travel/2) at the 95th (1.88 m),
+/// clamped beyond: the tall occupant's D-ring above the shoulder (docs/parameters.md 7).
+double d_ring_adjust_for_stature(double stature_m, double travel_m);
+
+/// Sets the seat track and the D-ring height (each by occupant unless set), raises A1 by its
+/// height adjuster, moves the seat's surfaces by the track position and, with a seated
 /// H-point, places the occupant's initial posture so that its pelvis and thighs touch the
 /// cushion and its pelvis and back the seat back.
 void seat_occupant(Model& model);

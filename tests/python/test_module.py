@@ -166,10 +166,11 @@ def test_simulation_error_carries_the_time():
 
 
 def test_a_failed_integration_names_the_worst_state_components():
-    # The 95th folding the shoulder belt over B2 in a rebound (docs/model.md, Limits): CVODE
-    # fails at 0.18 s in the corrector and names the components with the largest weighted local
-    # errors of the last accepted step.
-    fold = {"/solver/rtol": 2.32e-06, "/occupant/family": "hybrid3_95m",
+    # The 95th with its D-ring at mid travel folding the shoulder belt over B2 in a rebound
+    # (docs/model.md, Limits): CVODE fails at 0.18 s in the corrector and names the components
+    # with the largest weighted local errors of the last accepted step.
+    fold = {"/belt/upper_anchor": {"height_adjust_m": 0.0},
+            "/solver/rtol": 2.32e-06, "/occupant/family": "hybrid3_95m",
             "/pulse/delta_v_mps": 9.943, "/pulse/duration_s": 0.0717, "/belt/friction/0": 0.188,
             "/belt/friction/1": 0.091, "/belt/friction/2": 0.189, "/belt/friction/3": 0.186,
             "/belt/slack_m": 0.0017, "/occupant/joints/neck/stiffness_Nm_per_rad": 149.1,
