@@ -412,6 +412,22 @@ TEST_F(IsoMme, MalformedChannelFileIsInputErrorNamingFileAndLine) {
   expect_input_error_at([&] { read_isomme_channel_file(no_header); }, no_header, 1, "header");
 }
 
+// A first sample at 8e26 s leaves no room for a 0.2 ms interval in a double: the implicit time
+// axis would not increase (a fuzzing finding, tests/fuzz/isomme/finding_time_axis_flat).
+// Times that do resolve the interval, far from zero, still read.
+TEST_F(IsoMme, TimeAxisThatDoesNotIncreaseIsInputErrorNamingTheFirstSampleLine) {
+  const std::string head =
+      "Channel code                :13SEBE0000B3FO0D\n"
+      "Sampling interval           :0.0002\n";
+  const auto flat = write("a.001", head + "Time of first sample        :81541E+0022\n1\n2\n");
+  expect_input_error_at([&] { read_isomme_channel_file(flat); }, flat, 3,
+                        "sample times that do not increase (sample 2 of 2)");
+  const auto far = write("b.001", head + "Time of first sample        :1e6\n1\n2\n");
+  const Signal s = read_isomme_channel(far);
+  EXPECT_GT(s.t_s[1], s.t_s[0]);
+  EXPECT_NEAR(s.t_s[1] - s.t_s[0], 2e-4, 1e-9);
+}
+
 // A small ISO-MME test with a head acceleration (m/s^2, CFC 1000) and a shoulder belt force.
 IsoMmeTest two_channel_test() {
   IsoMmeTest test;

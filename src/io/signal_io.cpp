@@ -710,6 +710,21 @@ std::optional<fs::path> find_entry_ci(const fs::path& dir, std::string_view name
   return std::nullopt;
 }
 
+// The implicit time axis t0 + k dt must be finite and increase at every sample: a first sample
+// far from zero against the interval loses the interval to rounding.
+void check_time_axis(const IsoMmeChannel& ch, const std::string& where, std::size_t t0_line) {
+  double last = ch.t0_s;
+  for (std::size_t k = 1; k < ch.samples.size(); ++k) {
+    const double t = ch.t0_s + static_cast<double>(k) * ch.dt_s;
+    if (!std::isfinite(t) || !(t > last))
+      throw InputError(fmt::format(
+          "{}:{}: 'Time of first sample' {} s with 'Sampling interval' {} s gives sample times "
+          "that do not increase (sample {} of {})", where, t0_line, ch.t0_s, ch.dt_s, k + 1,
+          ch.samples.size()));
+    last = t;
+  }
+}
+
 }  // namespace
 
 IsoMmeChannel read_isomme_channel_file(const fs::path& channel_file) {
@@ -767,6 +782,7 @@ IsoMmeChannel read_isomme_channel_file(const fs::path& channel_file) {
                                    where, it->second.line, it->second.value, ch.samples.size()));
   }
   if (ch.samples.empty()) throw InputError(fmt::format("{}: no samples after the header", where));
+  check_time_axis(ch, where, fields.find("Time of first sample")->second.line);
   return ch;
 }
 
