@@ -41,10 +41,14 @@ TEST(Output, SummaryJsonCarriesMetricsDiagnosticsAndTheResolvedConfig) {
   r.metrics["hic36"] = 538.25;
   r.diagnostics.solver.steps = 1798;
   r.diagnostics.impulse_Ns = {-1.5, 2.0};
+  r.diagnostics.seat_track_m = -0.12;
+  r.diagnostics.upper_anchor_height_adjust_m = 0.06;
   const json config = {{"name", "x"}};
   const json s = summary_json(r, config);
   EXPECT_EQ(s["metrics"]["hic36"].get<double>(), 538.25);
   EXPECT_EQ(s["diagnostics"]["steps"].get<long>(), 1798);
+  EXPECT_EQ(s["diagnostics"]["seat_track_m"].get<double>(), -0.12);
+  EXPECT_EQ(s["diagnostics"]["upper_anchor_height_adjust_m"].get<double>(), 0.06);
   EXPECT_EQ(s["diagnostics"]["external_impulse_Ns"], json::array({-1.5, 2.0}));
   EXPECT_EQ(s["config"], config);
 }

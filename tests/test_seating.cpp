@@ -83,6 +83,9 @@ TEST(DRingHeight, NinetyFifthShoulderStaysBelowTheDRingThroughTheStandardCase) {
   double highest = -1;
   for (std::size_t i = 0; i < b1.size(); ++i) highest = std::max(highest, b2[i] - b1[i]);
   EXPECT_LT(highest, -0.05);
+  // The run reports the settings the seating chose: rearmost, D-ring at the top of its travel.
+  EXPECT_NEAR(r.diagnostics.seat_track_m, -0.12, 1e-12);
+  EXPECT_NEAR(r.diagnostics.upper_anchor_height_adjust_m, 0.06, 1e-12);
 }
 
 // Every size comes to rest in equilibrium against pan and back: at t = 0 no segment accelerates

@@ -111,6 +111,8 @@ nlohmann::json summary_json(const SimulationResult& r, const nlohmann::json& res
                       {"settle_steps", d.settle_steps},
                       {"initial_imbalance_g", d.initial_imbalance_g},
                       {"initial_seat_back_force_N", d.initial_seat_back_force_N},
+                      {"seat_track_m", d.seat_track_m},
+                      {"upper_anchor_height_adjust_m", d.upper_anchor_height_adjust_m},
                       {"uncontacted_penetration_peak_mm", d.uncontacted_penetration_peak_mm},
                       {"jacobian_evaluations", st.jacobian_evaluations},
                       {"error_test_failures", st.error_test_failures},

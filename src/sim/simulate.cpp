@@ -294,6 +294,8 @@ SimulationResult simulate(const Model& model) {
   res.diagnostics.settle_steps = settle_steps;
   res.diagnostics.initial_imbalance_g = initial.imbalance_g;
   res.diagnostics.initial_seat_back_force_N = initial.seat_back_force_N;
+  res.diagnostics.seat_track_m = model.seat.track_m;
+  res.diagnostics.upper_anchor_height_adjust_m = model.belt.a1_height_adjust_m;
   res.diagnostics.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
   return res;
 }

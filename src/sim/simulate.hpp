@@ -22,6 +22,8 @@ struct Diagnostics {
   long settle_steps = 0;
   double initial_imbalance_g = 0;        // largest segment acceleration at t = 0, at rest
   double initial_seat_back_force_N = 0;  // seat back's normal force at t = 0
+  double seat_track_m = 0;               // the seat track position used (by occupant or set)
+  double upper_anchor_height_adjust_m = 0;  // the D-ring height adjuster's setting used
   double uncontacted_penetration_peak_mm = 0;  // deepest penetration without a contact pair
   double wall_time_s = 0;
   double energy_dissipated_J = 0;   // joints and contacts (bookkeeping state)
