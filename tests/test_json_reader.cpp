@@ -32,6 +32,21 @@ TEST(JsonReader, NumberOrReturnsTheValueOrTheDefaultAndWritesTheDefaultIntoTheRe
   r.finish();  // both keys are known now
 }
 
+// A key that is a word or a value ("by_occupant" or a number): absent means the word, written
+// into the resolved document; any other string or value is left to the caller.
+TEST(JsonReader, IsKeywordIsTrueForTheWordOrAnAbsentKeyAndWritesTheWordAsTheDefault) {
+  const json doc = {{"word", "by_occupant"}, {"number", 0.06}, {"other", "by_occupnt"}};
+  json resolved = doc;
+  ObjectReader r(doc, "/belt/upper_anchor", "c.json", &resolved);
+  EXPECT_TRUE(r.is_keyword("word", "by_occupant"));
+  EXPECT_FALSE(r.is_keyword("number", "by_occupant"));
+  EXPECT_FALSE(r.is_keyword("other", "by_occupant"));
+  EXPECT_TRUE(r.is_keyword("absent", "by_occupant"));
+  EXPECT_EQ(resolved["absent"], "by_occupant");
+  EXPECT_EQ(resolved["number"], 0.06);  // a given value is left as it is
+  r.finish();  // every key is known now
+}
+
 TEST(JsonReader, NumberOutsideItsRangeNamesThePointerAndTheRange) {
   const json doc = {{"mu", 2.0}, {"k", 0.0}, {"s", "x"}, {"n", -1}};
   ObjectReader r(doc, "/belt/b2", "c.json");

@@ -109,11 +109,10 @@ void read_joint(ObjectReader g, const Model& m, int j, JointParams& p) {
   const int s = j + 1;
   const double initial_rel =
       m.segments[s].initial_angle_rad - m.segments[kParent[s]].initial_angle_rad;
-  g.set_default("neutral_deg", "initial");
-  const json& nv = g.require("neutral_deg");
-  p.neutral_at_posture = nv.is_string() && nv.get<std::string>() == "initial";
+  p.neutral_at_posture = g.is_keyword("neutral_deg", "initial");
   if (p.neutral_at_posture) p.neutral_rad = initial_rel;
-  else if (nv.is_number()) p.neutral_rad = nv.get<double>() * kDeg;
+  else if (const json& nv = g.require("neutral_deg"); nv.is_number())
+    p.neutral_rad = nv.get<double>() * kDeg;
   else g.fail_expected("neutral_deg", "a number of degrees or \"initial\"", &nv);
   // Stops are measured from the neutral angle: stop_min_deg <= 0 <= stop_max_deg.
   p.stop_min_rad = p.neutral_rad + g.number("stop_min_deg", Range{-360, 0}) * kDeg;
@@ -151,9 +150,7 @@ void read_occupant(ObjectReader n, Model& m, OccupantSize& size) {
   read_size(n, size);
   m.occupant_scale = size.scale;
   read_anthropometry(n, m);
-  n.set_default("hpoint_m", "seated");
-  const json& hp = n.require("hpoint_m");
-  m.hpoint_seated = hp.is_string() && hp.get<std::string>() == "seated";
+  m.hpoint_seated = n.is_keyword("hpoint_m", "seated");
   if (!m.hpoint_seated) m.hpoint_m = n.vec2("hpoint_m");
   read_segments(n.object("segments"), m);
   ObjectReader joints = n.object("joints");
@@ -201,9 +198,7 @@ void read_seat(ObjectReader& n, Model& m) {
   m.seat.head_restraint = seat.has("head_restraint") ? surface("head_restraint") : -1;
   m.seat.floor = seat.has("floor") ? surface("floor") : -1;
   m.seat.travel_m = seat.number_or("travel_m", m.seat.travel_m, Range{0, 1, false});
-  seat.set_default("track_m", "by_occupant");
-  const json& track = seat.require("track_m");
-  m.seat.track_by_occupant = track.is_string() && track.get<std::string>() == "by_occupant";
+  m.seat.track_by_occupant = seat.is_keyword("track_m", "by_occupant");
   if (!m.seat.track_by_occupant) {
     m.seat.track_m = seat.number("track_m", Range{-m.seat.travel_m / 2, m.seat.travel_m / 2});
   }
@@ -547,9 +542,7 @@ void read_belt_anchors(ObjectReader& n, BeltParams& b) {
   ObjectReader upper = n.object_or_empty("upper_anchor");
   b.a1_height_travel_m =
       upper.number_or("travel_m", b.a1_height_travel_m, Range{0, 0.3, false});
-  upper.set_default("height_adjust_m", "by_occupant");
-  const json& adjust = upper.require("height_adjust_m");
-  b.a1_height_by_occupant = adjust.is_string() && adjust.get<std::string>() == "by_occupant";
+  b.a1_height_by_occupant = upper.is_keyword("height_adjust_m", "by_occupant");
   if (!b.a1_height_by_occupant)
     b.a1_height_adjust_m = upper.number("height_adjust_m", Range{-0.15, 0.15, false});
   upper.finish();

@@ -111,6 +111,14 @@ json* ObjectReader::resolved_child(const std::string& key) const {
   return resolved_ && resolved_->contains(key) ? &(*resolved_)[key] : nullptr;
 }
 
+bool ObjectReader::is_keyword(const std::string& key, const std::string& word) {
+  const json* v = get(key);
+  if (v) return v->is_string() && v->get<std::string>() == word;
+  set_default(key, word);
+  known_.insert(key);
+  return true;
+}
+
 double ObjectReader::number(const std::string& key, std::optional<double> fallback) {
   const json* v = get(key);
   if (!v) {

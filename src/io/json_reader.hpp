@@ -74,6 +74,9 @@ class ObjectReader {
   int integer_or(const std::string& key, int fallback, int lo, int hi);
   bool boolean_or(const std::string& key, bool fallback);
   std::string string(const std::string& key, std::optional<std::string> fallback = std::nullopt);
+  /// Whether the key holds the string `word`, which is also its default (written when absent);
+  /// for any other value the caller reads it itself ("by_occupant" or a number, and the like).
+  bool is_keyword(const std::string& key, const std::string& word);
   /// One of `names`: its index.
   int choice(const std::string& key, const std::vector<std::string>& names);
   int choice_or(const std::string& key, const std::string& fallback,
