@@ -522,6 +522,11 @@ namespace {
 
 std::string format_sample(double v) { return fmt::format("{:.9E}", v); }
 
+// Time of sample k on a channel's implicit axis.
+double sample_time_s(const IsoMmeChannel& ch, std::size_t k) {
+  return ch.t0_s + static_cast<double>(k) * ch.dt_s;
+}
+
 std::string channel_file_text(const IsoMmeChannel& ch) {
   const std::string& code = ch.code16;
   std::string out;
@@ -535,9 +540,7 @@ std::string channel_file_text(const IsoMmeChannel& ch) {
     if (ch.samples[k] < ch.samples[i_min]) i_min = k;
   }
   const bool has_samples = !ch.samples.empty();
-  auto time_of = [&](std::size_t k) {
-    return format_sample(ch.t0_s + static_cast<double>(k) * ch.dt_s);
-  };
+  auto time_of = [&](std::size_t k) { return format_sample(sample_time_s(ch, k)); };
   add("Channel code", code);
   add("Laboratory channel code", code);
   add("Customer channel code", code);
@@ -710,12 +713,12 @@ std::optional<fs::path> find_entry_ci(const fs::path& dir, std::string_view name
   return std::nullopt;
 }
 
-// The implicit time axis t0 + k dt must be finite and increase at every sample: a first sample
-// far from zero against the interval loses the interval to rounding.
+// The implicit time axis must be finite and increase at every sample: a first sample far from
+// zero against the interval loses the interval to rounding.
 void check_time_axis(const IsoMmeChannel& ch, const std::string& where, std::size_t t0_line) {
-  double last = ch.t0_s;
+  double last = sample_time_s(ch, 0);
   for (std::size_t k = 1; k < ch.samples.size(); ++k) {
-    const double t = ch.t0_s + static_cast<double>(k) * ch.dt_s;
+    const double t = sample_time_s(ch, k);
     if (!std::isfinite(t) || !(t > last))
       throw InputError(fmt::format(
           "{}:{}: 'Time of first sample' {} s with 'Sampling interval' {} s gives sample times "
@@ -791,8 +794,7 @@ Signal isomme_signal(const IsoMmeChannel& ch) {
   signal.name = ch.code16;
   signal.unit = canonical_unit(ch.unit);
   signal.t_s.resize(ch.samples.size());
-  for (std::size_t k = 0; k < ch.samples.size(); ++k)
-    signal.t_s[k] = ch.t0_s + static_cast<double>(k) * ch.dt_s;
+  for (std::size_t k = 0; k < ch.samples.size(); ++k) signal.t_s[k] = sample_time_s(ch, k);
   signal.values = ch.samples;
   return signal;
 }
