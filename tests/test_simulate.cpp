@@ -97,28 +97,20 @@ TEST(Simulate, TimeSeriesAreBitIdenticalToTheRecordedDigests) {
   EXPECT_EQ(compared, static_cast<int>(golden.size()));  // no recorded column went missing
 }
 
-// Largest speed in the vehicle frame of the points whose x and z columns are named by `point`
-// ("seg1" -> seg1_x_m, seg1_z_m), from sample-to-sample differences.
-double largest_speed_mps(const TimeSeries& s, const std::vector<std::string>& points) {
+// Largest speed in the vehicle frame of any of `quantities`, each named by its columns (x and z
+// of a point, or one distance), from sample-to-sample differences.
+double largest_speed_mps(const TimeSeries& s,
+                         const std::vector<std::vector<std::string>>& quantities) {
   const std::vector<double>& t = s.at("t_s");
   double v = 0;
-  for (const std::string& p : points) {
-    const std::vector<double>& x = s.at(p + "_x_m");
-    const std::vector<double>& z = s.at(p + "_z_m");
-    for (std::size_t i = 1; i < t.size(); ++i)
-      v = std::max(v, std::hypot(x[i] - x[i - 1], z[i] - z[i - 1]) / (t[i] - t[i - 1]));
-  }
-  return v;
-}
-
-// Largest gliding speed of the webbing past B2..B5.
-double largest_glide_speed_mps(const TimeSeries& s) {
-  const std::vector<double>& t = s.at("t_s");
-  double v = 0;
-  for (const char* g : {"glide_b12_m", "glide_b23_m", "glide_b34_m", "glide_b45_m"}) {
-    const std::vector<double>& u = s.at(g);
-    for (std::size_t i = 1; i < t.size(); ++i)
-      v = std::max(v, std::abs(u[i] - u[i - 1]) / (t[i] - t[i - 1]));
+  for (const std::vector<std::string>& names : quantities) {
+    std::vector<const std::vector<double>*> columns;
+    for (const std::string& n : names) columns.push_back(&s.at(n));
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      double d2 = 0;
+      for (const std::vector<double>* c : columns) d2 += std::pow((*c)[i] - (*c)[i - 1], 2);
+      v = std::max(v, std::sqrt(d2) / (t[i] - t[i - 1]));
+    }
   }
   return v;
 }
@@ -126,7 +118,8 @@ double largest_glide_speed_mps(const TimeSeries& s) {
 // Random valid configurations (issue: hardening): occupant size, pulse shape and severity, belt
 // friction and slack, webbing law, neck and spine joints, tolerance, all within their documented
 // bounds. Every run ends with finite, physically bounded results (speeds included) or a
-// SimulationError that says when; nothing else. The seed is printed (PSOS_PROPERTY_SEED and PSOS_PROPERTY_RUNS override).
+// SimulationError that says when; nothing else. The seed is printed (PSOS_PROPERTY_SEED and
+// PSOS_PROPERTY_RUNS override).
 TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
   const char* env_seed = std::getenv("PSOS_PROPERTY_SEED");
   const char* env_runs = std::getenv("PSOS_PROPERTY_RUNS");
@@ -177,10 +170,14 @@ TEST(RandomConfigurations, EndWithBoundedResultsOrASimulationError) {
       // Nothing moves against the vehicle faster than twice its change of speed (measured at
       // most 1.08 times, the unbelted head at 13.4 m/s): segments, belt nodes, gliding webbing.
       const double dv = r.metrics.at("pulse_delta_v_mps");
-      const double body = largest_speed_mps(r.series, {"seg1", "seg2", "seg3", "seg4", "seg5",
-                                                       "seg6", "seg7", "seg8", "B1", "B2", "B3",
-                                                       "B4", "B5", "B6"});
-      const double glide = largest_glide_speed_mps(r.series);
+      std::vector<std::vector<std::string>> points, glides;
+      for (const char* p : {"seg1", "seg2", "seg3", "seg4", "seg5", "seg6", "seg7", "seg8", "B1",
+                            "B2", "B3", "B4", "B5", "B6"})
+        points.push_back({std::string(p) + "_x_m", std::string(p) + "_z_m"});
+      for (const char* g : {"glide_b12_m", "glide_b23_m", "glide_b34_m", "glide_b45_m"})
+        glides.push_back({g});
+      const double body = largest_speed_mps(r.series, points);
+      const double glide = largest_speed_mps(r.series, glides);
       EXPECT_LT(body, 2 * dv) << what;
       EXPECT_LT(glide, 2 * dv) << what;
       speed_ratio = std::max(speed_ratio, std::max(body, glide) / dv);
