@@ -157,6 +157,59 @@ TEST(Integrator, CvodeStopsAtTheSystemsDiscontinuities) {
   EXPECT_NEAR(y[0], o.jump / (o.omega * o.omega), 1e-6);
 }
 
+// A mass dropped from p0 onto a preloaded spring (p'' = -g, and -g + a - w^2 p while p < 0): the
+// force is conservative (its potential is continuous at p = 0), so the mass returns to p0; its
+// jump by a at the onset is where CVODE's corrector fails.
+class Bounce final : public ode::System {
+ public:
+  double p0 = 0.1, g = 9.81, preload = 1e4, omega = 1e4;
+  double apex = 0;  // highest output after the first contact
+  bool after_contact = false;
+  std::string error;
+
+  ode::Shape shape() const override {
+    return {.size = 2, .second_order = 1, .dynamic = 2, .norm_divisor = 2};
+  }
+  double absolute_tolerance(int) const override { return 1e-10; }
+  std::string component_name(int k) const override { return std::array{"p", "v"}[k]; }
+  std::vector<double> discontinuities(double, double) const override { return {}; }
+  ode::Status rhs(double, const double* y, double* yd) override {
+    yd[0] = y[1];
+    yd[1] = -g + (y[0] < 0 ? preload - omega * omega * y[0] : 0.0);
+    return ode::Status::kOk;
+  }
+  void begin_jacobian(double, const double*) override {}
+  ode::Status jacobian_column(double t, const double* y, int, double* yd) override {
+    return rhs(t, y, yd);
+  }
+  bool step_agrees(double, const double*, const double*) override { return true; }
+  void accept_step(double, const double*, ode::AtPoint) override {}
+  void output(double, const double* y, ode::AtPoint) override {
+    if (y[0] < 0) after_contact = true;
+    if (after_contact) apex = std::max(apex, y[0]);
+  }
+  const std::string& last_error() const override { return error; }
+};
+
+// CVODE asks for a new Jacobian after each failed attempt; one from an earlier attempt at the
+// same step serves the retry instead. The bounce stays accurate: at rtol 1e-6 the apex after it
+// equals the drop height within 1e-4 (measured 1.8e-5; outputs every 10 us, whose sampling
+// error at the apex is below 1e-9).
+TEST(Integrator, CvodeRetriesAStepWithTheJacobianOfItsEarlierAttemptAndStaysAccurate) {
+  Bounce b;
+  ode::Stats stats;
+  std::vector<double> y = {b.p0, 0.0};
+  const double T = 2 * std::sqrt(2 * b.p0 / b.g) + 0.01;  // down, the contact, and up again
+  const auto touts = ode::output_times(0.0, T, 1e-5);
+  ode::integrate(b, {.method = ode::Method::kCvode, .rtol = 1e-6, .max_step_s = 1e-3}, 0.0, T,
+                 y, touts, stats);
+  std::printf("bounce: %ld steps, %ld Jacobians, %ld reused, %ld convergence failures, apex %.9f\n",
+              stats.steps, stats.jacobian_evaluations, stats.jacobian_reuses,
+              stats.convergence_failures, b.apex);
+  EXPECT_GT(stats.jacobian_reuses, 0);
+  EXPECT_NEAR(b.apex, b.p0, 1e-4 * b.p0);
+}
+
 // The unbelted standard interior: the occupant slides and hits knee bolster, panel and
 // windshield. Every contact's peak force of the CVODE run (the shipped tolerances) equals the
 // RK4 run's at 1e-5 s within 1 %.

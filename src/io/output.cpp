@@ -115,6 +115,7 @@ nlohmann::json summary_json(const SimulationResult& r, const nlohmann::json& res
                       {"upper_anchor_height_adjust_m", d.upper_anchor_height_adjust_m},
                       {"uncontacted_penetration_peak_mm", d.uncontacted_penetration_peak_mm},
                       {"jacobian_evaluations", st.jacobian_evaluations},
+                      {"jacobian_reuses", st.jacobian_reuses},
                       {"error_test_failures", st.error_test_failures},
                       {"convergence_failures", st.convergence_failures},
                       {"nonlinear_iterations", st.nonlinear_iterations},

@@ -28,6 +28,11 @@ namespace {
 // kept (docs/model.md, belt-rate check).
 constexpr int kMaxRestartsPerStep = 3;
 
+// CVODE asks for a new Jacobian after every convergence failure. One evaluated for an attempt
+// at the same step (no step accepted since) serves this many retries before it is renewed
+// (docs/model.md, Integration).
+constexpr int kMaxJacobianReuses = 2;
+
 // The divisor of CVODE's error norm. NVECTOR ops take no user data, so the one integration
 // running on a thread sets it (each simulation runs on one thread).
 thread_local int t_norm_divisor = 1;
@@ -43,6 +48,9 @@ struct CallbackData {
   NewtonSystem* newton;
   void* cvode_mem = nullptr;
   bool jacobian_valid = false;  // the dense matrix holds a complete J
+  long jacobian_step = -1;      // CVODE's step count when J was evaluated (-1: none since a reinit)
+  int jacobian_reuses = 0;      // retries of that step served by it
+  Stats* stats = nullptr;
   std::string last_error{};     // from CVODE's error handler
 };
 
@@ -97,12 +105,21 @@ int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunboolean
                  sunbooleantype* jcur, sunrealtype gamma, void* user_data, N_Vector tmp1,
                  N_Vector tmp2, N_Vector) {
   auto* d = static_cast<CallbackData*>(user_data);
+  long step = 0;
+  if (CVodeGetNumSteps(d->cvode_mem, &step) != CV_SUCCESS) return -1;
   // (A J whose evaluation failed half-way is never reused.)
   *jcur = !jok || !d->jacobian_valid;
-  if (*jcur) {
+  // A reused J counts as current: a failure with it cuts the step rather than asking again.
+  if (*jcur && d->jacobian_valid && step == d->jacobian_step &&
+      d->jacobian_reuses < kMaxJacobianReuses) {
+    ++d->jacobian_reuses;
+    ++d->stats->jacobian_reuses;
+  } else if (*jcur) {
     d->jacobian_valid = false;
     if (const int flag = cvode_jacobian(t, y, fy, J, d, tmp1, tmp2)) return flag;
     d->jacobian_valid = true;
+    d->jacobian_step = step;
+    d->jacobian_reuses = 0;
   }
   d->newton->set_gamma(gamma);
   return 0;
@@ -292,7 +309,11 @@ class Run {
       : shape_(system.shape()),
         norm_(shape_.norm_divisor),
         cv_(shape_),
-        data_{.system = &system, .shape = shape_, .newton = cv_.newton(), .cvode_mem = cv_.mem()},
+        data_{.system = &system,
+              .shape = shape_,
+              .newton = cv_.newton(),
+              .cvode_mem = cv_.mem(),
+              .stats = &stats},
         opt_(opt),
         wall_(opt.max_wall_s),
         touts_(touts),
@@ -372,6 +393,7 @@ class Run {
   void reinit(double initial_step, std::optional<double> tstop) {
     add_counters(cv_, stats_);  // CVodeReInit zeroes them
     check_flag(CVodeReInit(cv_.mem(), t_, cv_.y()), "CVodeReInit");
+    data_.jacobian_step = -1;  // the step count starts again
     if (tstop) check_flag(CVodeSetStopTime(cv_.mem(), *tstop), "CVodeSetStopTime");
     check_flag(CVodeSetInitStep(cv_.mem(), initial_step), "CVodeSetInitStep");
   }
