@@ -116,6 +116,20 @@ TEST(OccupantSystem, ViscousBeltReboundFollowsTheBeltEquations) {
   }
 }
 
+// Webbing does not push, damping included: where the viscous belt's c1 eps' cancels the elastic
+// tension of webbing that shortens fast (the 95th's rebound at 18 m/s, a design of the main job),
+// the force reaches zero continuously and every evaluation satisfies equations (1) within 1e-6 N
+// (measured 1e-9 N). With taut webbing's damping unclipped the force jumped there: this run
+// reported 4.2 N at an output time, and on another step sequence CVODE failed at 136 ms.
+TEST(OccupantSystem, ViscousBeltWhoseDampingCancelsItsTensionSatisfiesTheBeltEquations) {
+  const SimulationResult r = simulate(test::load_config(
+      "viscous_belt.json",
+      {"/occupant/family=\"hybrid3_95m\"", "/pulse/delta_v_mps=18",
+       "/belt/laws/webbing_viscous/k/0=106544.89461740165",
+       "/belt/laws/webbing_viscous/c/0=1199.1272596948006", "/belt/friction/0=0.01"}));
+  EXPECT_LT(r.diagnostics.evaluations.belt_residual_max_N, 1e-6);
+}
+
 // Webbing without tension does not glide (the glide damping of docs/model.md, belt), so the
 // belt-rate check is a safety net: no shipped simulation config, and none of the variants that
 // restarted up to 8000 times without the glide damping (20 m/s, the 80 % occupant, the 95th

@@ -206,8 +206,9 @@ void equilibrium_rows(const BeltPositionStage& pos, BeltProblem& p) {
 }
 
 // One webbing segment's force: a physical part (elastic + viscous) while taut, plus the
-// regularising damping, which keeps equations (1) determined (docs/model.md, belt). Loose
-// webbing in its permanent set carries only the regularising force, and only while that pulls.
+// regularising damping, which keeps equations (1) determined (docs/model.md, belt). Webbing
+// never pushes: the sum is clipped at zero, so the force is continuous where the physical
+// part vanishes; loose webbing in its permanent set carries the regularising force alone.
 void webbing_force(const BeltProblem& p, int j, const BeltVector& x, bool with_derivative,
                    Forces& f) {
   const ElementLaw& law = p.belt.webbing[j];
@@ -218,9 +219,7 @@ void webbing_force(const BeltProblem& p, int j, const BeltVector& x, bool with_d
   const double phys = p.elastic_webbing_N[j] + rate_force(law, v);
   const bool taut = p.elastic_webbing_N[j] > 0 && phys > 0;
   const double total = (taut ? phys : 0.0) + law.regularization_damping * v;
-  // Taut webbing keeps its damping even where the total would push: clipping it too lets
-  // webbing circulate through a segment that shortens fast (seen at belt engagement).
-  if (taut || total > 0) {
+  if (total > 0) {
     f.b[j] = total;
     if (with_derivative)
       f.d.row(6 + j) = ((taut ? rate_force_slope(law, v) : 0.0) + law.regularization_damping) *
