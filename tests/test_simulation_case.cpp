@@ -1,6 +1,6 @@
 // The simulation as the studies see it (src/opt/simulation_case.hpp): the case runner gives the
-// metrics of simulate() on the same model, a failed integration is ok=false with its reason,
-// and `psos check` tells specs from configs.
+// metrics of simulate() on the same model (also where an earlier case settled its occupant), a
+// failed integration is ok=false with its reason, and `psos check` tells specs from configs.
 #include <gtest/gtest.h>
 
 #include "base/error.hpp"
@@ -21,6 +21,32 @@ TEST(SimulationCase, MetricsAreThoseOfSimulateOnTheResolvedConfig) {
   const SimulationResult r = simulate(test::load_config("standard_case.json"));
   for (const auto& [name, value] : r.metrics) EXPECT_EQ(out.metrics.at(name), value) << name;
   EXPECT_EQ(out.metrics.at("belt_residual_max_N"), r.diagnostics.evaluations.belt_residual_max_N);
+}
+
+// settle() reads neither the belt nor the pulse nor the outputs, which the studies' cache of
+// settled states relies on: configs that differ in all three settle to the same state, bit for
+// bit, in as many steps.
+TEST(SimulationCase, SettledStateIsTheSameWhateverTheBeltPulseAndOutputs) {
+  const SettledState a = settled_state(test::load_config("standard_case.json"));
+  const SettledState b = settled_state(test::load_config(
+      "viscous_belt.json",
+      {"/pulse/delta_v_mps=18", "/belt/slack_m=0.05", "/output/interval_s=2e-4"}));
+  for (int i = 0; i < kStateSize; ++i) EXPECT_EQ(a.y[i], b.y[i]) << state_name(i);
+  EXPECT_EQ(a.steps, b.steps);
+}
+
+// A case whose occupant and seat were settled by an earlier case starts from that posture: its
+// metrics are those of simulate() on its own model, settled afresh, bit for bit.
+TEST(SimulationCase, CaseSettledByAnEarlierCaseGivesTheMetricsOfAFreshRun) {
+  nlohmann::json config = load_resolved_config(test::config_path("standard_case.json"));
+  ASSERT_TRUE(simulate_case(config).ok);
+  config["pulse"]["delta_v_mps"] = 11.0;
+  config["belt"]["slack_m"] = 0.03;
+  const CaseOutcome out = simulate_case(config);
+  ASSERT_TRUE(out.ok) << out.error;
+  const SimulationResult r =
+      simulate(build_model(config, "case config", std::filesystem::current_path()));
+  for (const auto& [name, value] : r.metrics) EXPECT_EQ(out.metrics.at(name), value) << name;
 }
 
 TEST(SimulationCase, FailedIntegrationIsNotOkAndSaysWhen) {

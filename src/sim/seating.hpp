@@ -27,7 +27,8 @@ void seat_occupant(Model& model);
 /// Settles the occupant on the seat under gravity (no pulse, no belt): initial overlaps ramped
 /// in with added damping, then without it, so that the state holds by the model's own forces.
 /// Returns the settled state: belt unknowns and bookkeeping integrals zero, velocities the
-/// creep (mm/s) by which regularised friction holds.
+/// creep (mm/s) by which regularised friction holds. Reads neither the belt nor the pulse nor
+/// the outputs, which the studies' cache of settled states relies on (src/opt/simulation_case.cpp).
 StateVector settle(const Model& model, long* steps = nullptr);
 
 }  // namespace psos

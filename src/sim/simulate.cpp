@@ -270,11 +270,24 @@ void integrate_phase(const Model& model, Data& data, double t0, double t1, State
   system.unpack(packed, y);
 }
 
+SettledState settled_state(const Model& model) {
+  SettledState s;
+  s.y = settle(model, &s.steps);
+  return s;
+}
+
 SimulationResult simulate(const Model& model) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  long settle_steps = 0;
-  const StateVector y = settle(model, &settle_steps);
+  SimulationResult res = simulate(model, settled_state(model));
+  res.diagnostics.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  return res;
+}
+
+SimulationResult simulate(const Model& model, const SettledState& settled) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const StateVector& y = settled.y;
   Data data;
   // The settled contact depths start the crash phase's history (a posture come to rest).
   data.history = fresh_history(model);
@@ -291,7 +304,7 @@ SimulationResult simulate(const Model& model) {
   }
   const InitialState initial = initial_state_diagnostics(model, data, y);
   SimulationResult res = run_crash(model, data, y);
-  res.diagnostics.settle_steps = settle_steps;
+  res.diagnostics.settle_steps = settled.steps;
   res.diagnostics.initial_imbalance_g = initial.imbalance_g;
   res.diagnostics.initial_seat_back_force_N = initial.seat_back_force_N;
   res.diagnostics.seat_track_m = model.seat.track_m;

@@ -48,8 +48,18 @@ ode::Options integrator_options(const SolverParams& solver);
 void integrate_phase(const Model& model, Data& data, double t0, double t1, StateVector& y,
                      double output_interval_s, const OutputFn& output, ode::Stats& stats);
 
+/// The occupant settled on the seat (settle()) and the steps that took.
+struct SettledState {
+  StateVector y;
+  long steps = 0;
+};
+SettledState settled_state(const Model& model);
+
 /// Runs the crash phase from the settled posture: belt fitted at t = 0, pulse applied.
 SimulationResult simulate(const Model& model);
+/// As simulate(model), from the posture settled_state(model) gave (for the same occupant and
+/// seat, whatever belt, pulse and outputs).
+SimulationResult simulate(const Model& model, const SettledState& settled);
 
 /// Runs from a given initial state without settling and without the belt (physics tests).
 SimulationResult simulate_from(const Model& model, const StateVector& y0, bool pulse_active);
