@@ -99,8 +99,8 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, Callback
 }
 
 // CVODE's linear-system function: J into the dense matrix when CVODE asks for a new one (jok
-// false), and gamma for the NewtonSystem, which factors its reduced matrix in the linear
-// solver's setup. CVODE keeps no copy of J; its heuristics for reusing J stay as they are.
+// false) and the one it holds cannot serve (kMaxJacobianReuses), and gamma for the
+// NewtonSystem, which factors its reduced matrix in the linear solver's setup.
 int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunbooleantype jok,
                  sunbooleantype* jcur, sunrealtype gamma, void* user_data, N_Vector tmp1,
                  N_Vector tmp2, N_Vector) {
@@ -110,6 +110,8 @@ int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunboolean
   // (A J whose evaluation failed half-way is never reused.)
   *jcur = !jok || !d->jacobian_valid;
   // A reused J counts as current: a failure with it cuts the step rather than asking again.
+  // (The corrector's own retry at the same gamma then repeats its attempt, a few times a run:
+  // cheaper than a fresh J there, docs/model.md.)
   if (*jcur && d->jacobian_valid && step == d->jacobian_step &&
       d->jacobian_reuses < kMaxJacobianReuses) {
     ++d->jacobian_reuses;
@@ -120,6 +122,7 @@ int cvode_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, sunboolean
     d->jacobian_valid = true;
     d->jacobian_step = step;
     d->jacobian_reuses = 0;
+    ++d->stats->jacobian_evaluations;  // (CVODE's own count includes the reuses)
   }
   d->newton->set_gamma(gamma);
   return 0;
@@ -258,13 +261,11 @@ std::string largest_errors(const std::vector<double>& errors, const System& syst
 
 // Adds CVODE's counters since the last (re)initialisation to the run's statistics.
 void add_counters(const Cvode& cv, Stats& stats) {
-  long nje = 0, netf = 0, nncf = 0, nni = 0, nls = 0;
-  CVodeGetNumJacEvals(cv.mem(), &nje);
+  long netf = 0, nncf = 0, nni = 0, nls = 0;
   CVodeGetNumErrTestFails(cv.mem(), &netf);
   CVodeGetNumNonlinSolvConvFails(cv.mem(), &nncf);
   CVodeGetNumNonlinSolvIters(cv.mem(), &nni);
   CVodeGetNumLinSolvSetups(cv.mem(), &nls);
-  stats.jacobian_evaluations += nje;
   stats.error_test_failures += netf;
   stats.convergence_failures += nncf;
   stats.nonlinear_iterations += nni;

@@ -26,7 +26,7 @@ struct Options {
 struct Stats {
   long steps = 0;                 // accepted steps
   long rejected_steps = 0;        // steps undone because System::step_agrees said no (CVODE)
-  long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians
+  long jacobian_evaluations = 0;  // CVODE: difference-quotient Jacobians evaluated
   long jacobian_reuses = 0;       // CVODE: requests for a new J served by the current one
   long error_test_failures = 0;
   long convergence_failures = 0;

@@ -58,7 +58,7 @@ SettledState settled_state(const Model& model);
 /// Runs the crash phase from the settled posture: belt fitted at t = 0, pulse applied.
 SimulationResult simulate(const Model& model);
 /// As simulate(model), from the posture settled_state(model) gave (for the same occupant and
-/// seat, whatever belt, pulse and outputs).
+/// seat, whatever belt, pulse and outputs); its wall_time_s leaves the settling out.
 SimulationResult simulate(const Model& model, const SettledState& settled);
 
 /// Runs from a given initial state without settling and without the belt (physics tests).
