@@ -165,6 +165,7 @@ class Bounce final : public ode::System {
   double p0 = 0.1, g = 9.81, preload = 1e4, omega = 1e4;
   double apex = 0;  // highest output after the first contact
   bool after_contact = false;
+  long jacobians_begun = 0;
   std::string error;
 
   ode::Shape shape() const override {
@@ -178,7 +179,7 @@ class Bounce final : public ode::System {
     yd[1] = -g + (y[0] < 0 ? preload - omega * omega * y[0] : 0.0);
     return ode::Status::kOk;
   }
-  void begin_jacobian(double, const double*) override {}
+  void begin_jacobian(double, const double*) override { ++jacobians_begun; }
   ode::Status jacobian_column(double t, const double* y, int, double* yd) override {
     return rhs(t, y, yd);
   }
@@ -192,10 +193,10 @@ class Bounce final : public ode::System {
 };
 
 // CVODE asks for a new Jacobian after each failed attempt; one from an earlier attempt at the
-// same step serves the retry instead. The bounce stays accurate: at rtol 1e-6 the apex after it
-// equals the drop height within 1e-4 (measured 1.8e-5; outputs every 10 us, whose sampling
-// error at the apex is below 1e-9).
-TEST(Integrator, CvodeRetriesAStepWithTheJacobianOfItsEarlierAttemptAndStaysAccurate) {
+// same step serves the retry instead, and only evaluated Jacobians are counted as such. The
+// bounce stays accurate: at rtol 1e-6 the apex after it equals the drop height within 1e-4
+// (measured 1.8e-5; outputs every 10 us, whose sampling error at the apex is below 1e-9).
+TEST(Integrator, CvodeRetriesAStepWithItsEarlierJacobianCountsOnlyEvaluatedOnesAndStaysAccurate) {
   Bounce b;
   ode::Stats stats;
   std::vector<double> y = {b.p0, 0.0};
@@ -207,6 +208,7 @@ TEST(Integrator, CvodeRetriesAStepWithTheJacobianOfItsEarlierAttemptAndStaysAccu
               stats.steps, stats.jacobian_evaluations, stats.jacobian_reuses,
               stats.convergence_failures, b.apex);
   EXPECT_GT(stats.jacobian_reuses, 0);
+  EXPECT_EQ(stats.jacobian_evaluations, b.jacobians_begun);
   EXPECT_NEAR(b.apex, b.p0, 1e-4 * b.p0);
 }
 
