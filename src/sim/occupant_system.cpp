@@ -68,7 +68,7 @@ void OccupantSystem::unpack(const std::vector<double>& packed, StateVector& y) c
 ode::Shape OccupantSystem::shape() const {
   const int n = static_cast<int>(full_.size());
   // The tolerances mean the same with and without the belt unknowns: the norm divides by the
-  // 30 physical components whichever are integrated (the left-out ones have no error).
+  // 31 physical components whichever are integrated (the left-out ones have no error).
   return {.size = n,
           .second_order = kNumDof,
           .dynamic = n - (kStateSize - kIdxDissipated),

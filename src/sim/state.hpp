@@ -11,7 +11,7 @@ namespace psos {
 
 inline constexpr int kIdxQ = 0;                                  // q, 10
 inline constexpr int kIdxQd = kNumDof;                           // q', 10
-inline constexpr int kIdxBelt = 2 * kNumDof;                     // belt unknowns u, 10
+inline constexpr int kIdxBelt = 2 * kNumDof;                     // belt unknowns u, 11
 inline constexpr int kIdxDissipated = kIdxBelt + kBeltUnknowns;  // joint + contact dissipation, J
 inline constexpr int kIdxImpulse = kIdxDissipated + 1;  // impulse of belt + vehicle contacts, 2
 inline constexpr int kIdxBeltWork = kIdxImpulse + 2;    // work of the body on the belt system, J
