@@ -2,9 +2,12 @@
 // baseline. Figures are medians of repetitions; compare ratios measured in the same run.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "io/config.hpp"
 #include "sim/dynamics.hpp"
 #include "sim/simulate.hpp"
+#include "timed_system.hpp"
 
 namespace {
 
@@ -98,6 +101,50 @@ void BM_SettleStandardCase(benchmark::State& state) {
   }
   state.counters["steps"] = static_cast<double>(steps);
 }
+// Where a crash phase's time goes (docs/model.md, Integration): from the settled posture, with
+// the outputs evaluated but not recorded, the milliseconds per run of the integrator's own
+// right-hand sides, its Jacobians, the evaluations at output times, the step checks and history
+// updates, and the rest: CVODE's own work with the Newton systems' linear algebra.
+void time_budget(benchmark::State& state, const psos::Model& model) {
+  using psos::bench::TimedSystem;
+  using Clock = std::chrono::steady_clock;
+  const psos::StateVector y0 = psos::settle(model);
+  const double t_end = model.solver.end_time_s;
+  const std::vector<double> touts = psos::ode::output_times(0.0, t_end, model.output.interval_s);
+  std::array<double, TimedSystem::kParts> seconds{};
+  std::array<long, TimedSystem::kParts> calls{};
+  double total_s = 0;
+  for (auto _ : state) {
+    psos::Data data = psos::crash_phase_data(model, y0);
+    psos::OccupantSystem system(model, data, y0, nullptr);
+    TimedSystem timed(system);
+    std::vector<double> y = system.pack(y0);
+    psos::ode::Stats stats;
+    const auto start = Clock::now();
+    psos::ode::integrate(timed, psos::integrator_options(model.solver), 0.0, t_end, y, touts,
+                         stats);
+    total_s += std::chrono::duration<double>(Clock::now() - start).count();
+    for (int p = 0; p < TimedSystem::kParts; ++p) {
+      seconds[p] += timed.seconds(static_cast<TimedSystem::Part>(p));
+      calls[p] = timed.calls(static_cast<TimedSystem::Part>(p));
+    }
+  }
+  const double runs = static_cast<double>(state.iterations());
+  const char* names[] = {"rhs", "jacobians", "outputs", "steps"};
+  double parts_s = 0;
+  for (int p = 0; p < TimedSystem::kParts; ++p) {
+    parts_s += seconds[p];
+    state.counters[std::string(names[p]) + "_ms"] = 1e3 * seconds[p] / runs;
+    state.counters[std::string(names[p]) + "_n"] = static_cast<double>(calls[p]);
+  }
+  state.counters["cvode_ms"] = 1e3 * (total_s - parts_s) / runs;
+  state.counters["total_ms"] = 1e3 * total_s / runs;
+}
+void BM_StandardCaseTimeBudget(benchmark::State& state) {
+  time_budget(state, load("standard_case.json"));
+}
+void BM_UnbeltedTimeBudget(benchmark::State& state) { time_budget(state, load("unbelted.json")); }
+
 // Whole runs: milliseconds, medians of n repetitions.
 template <int n>
 void whole_run(benchmark::internal::Benchmark* b) {
@@ -109,5 +156,7 @@ BENCHMARK(BM_SettleStandardCase)->Apply(whole_run<5>);
 BENCHMARK(BM_StandardCaseCvode)->Apply(whole_run<5>);
 BENCHMARK(BM_StandardCaseRk4_50us)->Apply(whole_run<3>);
 BENCHMARK(BM_StandardCaseRk4_20us)->Apply(whole_run<3>);
+BENCHMARK(BM_StandardCaseTimeBudget)->Apply(whole_run<5>);
+BENCHMARK(BM_UnbeltedTimeBudget)->Apply(whole_run<5>);
 
 }  // namespace

@@ -284,10 +284,7 @@ SimulationResult simulate(const Model& model) {
   return res;
 }
 
-SimulationResult simulate(const Model& model, const SettledState& settled) {
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  const StateVector& y = settled.y;
+Data crash_phase_data(const Model& model, const StateVector& y) {
   Data data;
   // The settled contact depths start the crash phase's history (a posture come to rest).
   data.history = fresh_history(model);
@@ -302,6 +299,14 @@ SimulationResult simulate(const Model& model, const SettledState& settled) {
     data.phase.belt_fit.schedule =
         hardware_schedule(model.belt.retractor, model.belt.pretensioners, model.pulse.ax_mps2);
   }
+  return data;
+}
+
+SimulationResult simulate(const Model& model, const SettledState& settled) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const StateVector& y = settled.y;
+  Data data = crash_phase_data(model, y);
   const InitialState initial = initial_state_diagnostics(model, data, y);
   SimulationResult res = run_crash(model, data, y);
   res.diagnostics.settle_steps = settled.steps;

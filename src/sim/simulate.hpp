@@ -55,6 +55,10 @@ struct SettledState {
 };
 SettledState settled_state(const Model& model);
 
+/// The per-run data at the crash phase's start from the settled state y: the history of y's
+/// contact depths, the pulse on, and with the belt its fit and hardware schedule at t = 0.
+Data crash_phase_data(const Model& model, const StateVector& y);
+
 /// Runs the crash phase from the settled posture: belt fitted at t = 0, pulse applied.
 SimulationResult simulate(const Model& model);
 /// As simulate(model), from the posture settled_state(model) gave (for the same occupant and
