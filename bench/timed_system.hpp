@@ -29,16 +29,15 @@ class TimedSystem final : public ode::System {
     return inner_.rhs(t, y, ydot);
   }
   void begin_jacobian(double t, const double* y_base) override {
-    const Timer timer(*this, kJacobian, 0);  // a Jacobian is counted once, by its columns' time
+    const Timer timer(*this, kJacobian);  // one call a Jacobian; its columns add time only
     inner_.begin_jacobian(t, y_base);
-    ++calls_[kJacobian];
   }
   ode::Status jacobian_column(double t, const double* y, int j, double* ydot) override {
     const Timer timer(*this, kJacobian, 0);
     return inner_.jacobian_column(t, y, j, ydot);
   }
   bool step_agrees(double t, const double* y, const double* ydot) override {
-    const Timer timer(*this, kStep, 0);  // a step is counted once, by accept_step
+    const Timer timer(*this, kStep, 0);  // one call a step, counted by accept_step
     return inner_.step_agrees(t, y, ydot);
   }
   void accept_step(double t, const double* y, ode::AtPoint at) override {
