@@ -186,9 +186,15 @@ TEST_F(Cli, BadSetPointerExitsTwo) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// --- Output folders: one psos at a time, and nothing half-written (issue 17) ----------------
+// --- Output folders: one psos at a time, and nothing half-written ----------------------------
 
-std::string standard_case() { return "'" + test::config_path("standard_case.json").string() + "'"; }
+// (Quoted for the shell; std::string's operator+ here draws a false -Wrestrict from GCC 12.)
+std::string standard_case() {
+  std::string quoted = test::config_path("standard_case.json").string();
+  quoted.insert(quoted.begin(), '\'');
+  quoted.push_back('\'');
+  return quoted;
+}
 const char* kShortRun = " --set /solver/end_time_s=0.05 --set /output/isomme=false";
 
 TEST_F(Cli, SimulateIntoAFolderLockedByAnotherProcessIsRefusedUntilThatOneIsKilled) {
@@ -226,7 +232,7 @@ TEST_F(Cli, OptimizeIntoAFolderLockedByAnotherProcessIsRefusedUntilThatOneEnds) 
   EXPECT_TRUE(fs::exists(out / "history.csv"));
 }
 
-// The case of issue 17: a second `psos sweep --resume` into the folder of a sweep that still
+// A second `psos sweep --resume` into the folder of a sweep that still
 // runs is refused (today both would write sweep.csv); after the first ends it resumes.
 TEST_F(Cli, SweepResumeIsRefusedWhileAnotherSweepRunsInTheFolderAndResumesAfterIt) {
   const fs::path out = dir_ / "sweep", log = dir_ / "first.log";

@@ -1,4 +1,4 @@
-// The shipped studies through the psos command line with the real simulation (issue 5), and the
+// The shipped studies through the psos command line with the real simulation, and the
 // geometric similarity of scaled occupants.
 #include <gtest/gtest.h>
 
