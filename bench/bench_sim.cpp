@@ -2,7 +2,10 @@
 // baseline. Figures are medians of repetitions; compare ratios measured in the same run.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <chrono>
+#include <string>
+#include <vector>
 
 #include "io/config.hpp"
 #include "sim/dynamics.hpp"
@@ -102,9 +105,9 @@ void BM_SettleStandardCase(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(steps);
 }
 // Where a crash phase's time goes (docs/model.md, Integration): from the settled posture, with
-// the outputs evaluated but not recorded, the milliseconds per run of the integrator's own
-// right-hand sides, its Jacobians, the evaluations at output times, the step checks and history
-// updates, and the rest: CVODE's own work with the Newton systems' linear algebra.
+// the outputs evaluated but not recorded, ms per run of the integrator's right-hand sides, its
+// Jacobians, the output evaluations and the step checks; the rest is CVODE with its linear
+// algebra, the integration loop's own bookkeeping and the timers' clock reads.
 void time_budget(benchmark::State& state, const psos::Model& model) {
   using psos::bench::TimedSystem;
   using Clock = std::chrono::steady_clock;
@@ -114,12 +117,13 @@ void time_budget(benchmark::State& state, const psos::Model& model) {
   std::array<double, TimedSystem::kParts> seconds{};
   std::array<long, TimedSystem::kParts> calls{};
   double total_s = 0;
+  psos::ode::Stats stats;
   for (auto _ : state) {
     psos::Data data = psos::crash_phase_data(model, y0);
     psos::OccupantSystem system(model, data, y0, nullptr);
     TimedSystem timed(system);
     std::vector<double> y = system.pack(y0);
-    psos::ode::Stats stats;
+    stats = {};
     const auto start = Clock::now();
     psos::ode::integrate(timed, psos::integrator_options(model.solver), 0.0, t_end, y, touts,
                          stats);
@@ -139,6 +143,10 @@ void time_budget(benchmark::State& state, const psos::Model& model) {
   }
   state.counters["cvode_ms"] = 1e3 * (total_s - parts_s) / runs;
   state.counters["total_ms"] = 1e3 * total_s / runs;
+  state.counters["error_test_failures"] = static_cast<double>(stats.error_test_failures);
+  state.counters["convergence_failures"] = static_cast<double>(stats.convergence_failures);
+  state.counters["nonlinear_iterations"] = static_cast<double>(stats.nonlinear_iterations);
+  state.counters["linear_setups"] = static_cast<double>(stats.linear_setups);
 }
 void BM_StandardCaseTimeBudget(benchmark::State& state) {
   time_budget(state, load("standard_case.json"));
